@@ -97,7 +97,7 @@ def run_checks(
     collisions, clearance = check_collisions(profile, frames.R, frames.p, traj.time)
     findings += collisions
     findings += check_budget(profile, traj.rate, purpose, target)
-    est, dynamic = check_dynamics(traj, profile, env, friction_model, window)
+    est, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames)
     findings += dynamic
     required = np.asarray(est.required_friction, dtype=float)
     reason = traj.meta.get("counter_example")

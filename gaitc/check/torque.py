@@ -20,6 +20,7 @@ from gaitc.trajectory import Trajectory
 
 if TYPE_CHECKING:
     from gaitc.dynamics import Environment, TorqueEstimate
+    from gaitc.kinematics import Frames
 
 
 def sustained(torque: np.ndarray, rate: float, window: float) -> np.ndarray:
@@ -94,14 +95,16 @@ def check_friction(required: np.ndarray, time: np.ndarray, mu: float) -> list[Fi
 
 
 def check_dynamics(
-    traj: Trajectory, profile: Profile, env: Environment, friction_model: str = "stick", window: float = 0.02
+    traj: Trajectory, profile: Profile, env: Environment, friction_model: str = "stick", window: float = 0.02,
+    frames: Frames | None = None,
 ) -> tuple[TorqueEstimate, list[Finding]]:
     """Run the estimator on ``traj`` and return it with its ``torque`` (and ``torque-unknown``)
     findings and, for the stick model, the ``friction`` finding. The chapter model assumes the
-    body slides along its curve everywhere, so a friction need is not a finding there."""
+    body slides along its curve everywhere, so a friction need is not a finding there.
+    ``frames``: the trajectory's forward kinematics, when already computed."""
     from gaitc.dynamics import estimate
 
-    est = estimate(traj, profile, env, friction_model=friction_model, window=window)
+    est = estimate(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
     torque = np.asarray(est.torque, dtype=float)
     findings = check_torque(sustained(torque, traj.rate, window), traj.time, profile, raw=torque)
     if friction_model == "stick":

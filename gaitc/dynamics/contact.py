@@ -90,14 +90,15 @@ def is_planar(frames: Frames, angles: np.ndarray) -> bool:
 
 class PlanarBody:
     """A body bent in its vertical plane, as the contact computations see it (body frame x-z),
-    with the trigonometry every call reuses.
+    with every corner of every box computed once for all instants.
 
     Link k at pitch theta has axes ``x_k = (cos t, -sin t)``, ``z_k = (sin t, cos t)``. A floor at
     angle gamma has ``e1 = (cos g, sin g)`` and normal ``e3 = (-sin g, cos g)``; with
     ``phi = theta + gamma`` the faces +-z look down by ``-+cos phi`` and +-x by ``+-sin phi``, and
     the two lowest corners of a rectangle are always those of its most downward face. A corner's
-    material identity is ``4 k + 2 [bx > 0] + [bz > 0]`` (b: its sign along the link's x and z);
-    zero-size links touch at their chain points (identity = index).
+    material identity is ``4 k + 2 [bx > 0] + [bz > 0]`` (b: its sign along the link's x and z),
+    its column in ``corner_x``/``corner_z``; zero-size links touch at their chain points
+    (identity = index).
     """
 
     def __init__(self, frames: Frames):
@@ -113,12 +114,19 @@ class PlanarBody:
         self.hz = 0.5 * frames.sizes[:, 2]
         self.cog = frames.cog
         self.gx, self.gz = self.cog[:, 0].copy(), self.cog[:, 2].copy()
-        N = self.links
+        N, T = self.links, self.samples
         if self.boxed:
             self.owner = np.repeat(np.arange(N), 2)
             self.share = np.repeat(self.hx, 2)
+            bx = np.array([-1.0, -1.0, 1.0, 1.0])
+            bz = np.array([-1.0, 1.0, -1.0, 1.0])
+            hx, hz = self.hx[:, None] * bx, self.hz[:, None] * bz  # (N, 4)
+            c, s = self.c[:, :, None], self.s[:, :, None]
+            self.corner_x = (self.cx[:, :, None] + hx * c + hz * s).reshape(T, 4 * N)
+            self.corner_z = (self.cz[:, :, None] - hx * s + hz * c).reshape(T, 4 * N)
         else:
             self.owner, self.share = chain_shares(frames.lengths)
+            self.corner_x, self.corner_z = self.px, self.pz
         self._base = 4 * np.arange(N)
 
     def points(self, gamma, rows: np.ndarray | slice = slice(None)) -> Points:
@@ -133,34 +141,35 @@ class PlanarBody:
         cp = c * cg - s * sg  # cos(theta + gamma)
         sp = s * cg + c * sg
         zface = np.abs(cp) >= np.abs(sp)
-        bz_face = np.where(cp > 0, -1.0, 1.0)  # the -z face looks down when cos phi > 0
-        bx_face = np.where(sp > 0, 1.0, -1.0)  # the +x face looks down when sin phi > 0
-        hxc, hxs = self.hx * c, self.hx * s
-        hzc, hzs = self.hz * c, self.hz * s
-        cx, cz = self.cx[rows], self.cz[rows]
+        # the face's fixed corner bit (-z face down when cos phi > 0, +x face when sin phi > 0)
+        # and the weight of the bit that runs over its two corners
+        fixed = np.where(zface, cp <= 0, 2 * (sp > 0)) + self._base
         T, N = c.shape
-        x = np.empty((T, N, 2))
-        z = np.empty((T, N, 2))
         ident = np.empty((T, N, 2), dtype=np.int64)
-        for j, t in enumerate((-1.0, 1.0)):
-            bx = np.where(zface, t, bx_face)
-            bz = np.where(zface, bz_face, t)
-            x[..., j] = cx + bx * hxc + bz * hzs
-            z[..., j] = cz - bx * hxs + bz * hzc
-            ident[..., j] = self._base + 2 * (bx > 0) + (bz > 0)
-        return Points(x.reshape(T, 2 * N), np.zeros((T, 2 * N)), z.reshape(T, 2 * N), self.owner, self.share,
-                      ident.reshape(T, 2 * N))
+        ident[..., 0] = fixed
+        ident[..., 1] = fixed + np.where(zface, 2, 1)
+        ident = ident.reshape(T, 2 * N)
+        at = ident + self._row_offsets(rows)
+        x, z = np.take(self.corner_x, at), np.take(self.corner_z, at)
+        return Points(x, np.zeros_like(x), z, self.owner, self.share, ident)
+
+    def _row_offsets(self, rows: np.ndarray | slice) -> np.ndarray:
+        """(R, 1) flat offsets of ``rows`` into the (T, C) corner arrays."""
+        width = self.corner_x.shape[1]
+        return (np.arange(self.samples)[rows] * width)[:, None]
 
     def point(self, ident: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Body-frame (x, z) of material points ``ident`` at samples ``rows`` (same shapes)."""
-        if not self.boxed:
-            return self.px[rows, ident], self.pz[rows, ident]
-        k = ident // 4
-        bx = np.where((ident // 2) % 2 == 1, 1.0, -1.0)
-        bz = np.where(ident % 2 == 1, 1.0, -1.0)
-        c, s = self.c[rows, k], self.s[rows, k]
-        hx, hz = self.hx[k], self.hz[k]
-        return (self.cx[rows, k] + bx * hx * c + bz * hz * s, self.cz[rows, k] - bx * hx * s + bz * hz * c)
+        at = np.asarray(rows) * self.corner_x.shape[1] + ident
+        return np.take(self.corner_x, at), np.take(self.corner_z, at)
+
+    def heights(self, gamma: np.ndarray, rows: np.ndarray | slice, x0: np.ndarray, z0: np.ndarray) -> np.ndarray:
+        """(R, C) m: every corner's height above the line at floor angle ``gamma`` (R,) through
+        the body-frame point (x0, z0) (R,) at samples ``rows``; column = material identity. The
+        lowest corner of a box is always one of its downward face's, so minima over all corners
+        are those over ``points``."""
+        c, s = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
+        return (self.corner_z[rows] - z0[:, None]) * c - (self.corner_x[rows] - x0[:, None]) * s
 
 
 @dataclass(frozen=True)
@@ -229,8 +238,9 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
     todo = rows
     foot = np.zeros(T)
     for it in range(12):
-        pts = body.points(gamma[todo], todo)
-        px, pz = pts.x - gx[todo, None], pts.z - gz[todo, None]
+        sel = slice(None) if todo.size == T else todo
+        pts = body.points(gamma[sel], sel)
+        px, pz = pts.x - gx[sel, None], pts.z - gz[sel, None]
         c, s = np.cos(gamma[todo])[:, None], np.sin(gamma[todo])[:, None]
         x, z = px * c + pz * s, -px * s + pz * c
         a_t, b_t = _bridge(x, z, z.min(axis=1) * tan_slope if it == 0 else foot[todo])
@@ -251,9 +261,7 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
         span = 1e-12 * (np.abs(xa) + np.abs(xb)) + 1e-12
         ok = (xa <= f + span) & (xb >= f - span)
         if pts.ident is not None:
-            again = body.points(g, todo)
-            zz = -(again.x - gx[todo, None]) * sg[:, None] + (again.z - gz[todo, None]) * cg[:, None] + h[:, None]
-            ok &= zz.min(axis=1) >= -1e-9
+            ok &= body.heights(g, sel, gx[sel], gz[sel]).min(axis=1) + h >= -1e-9
         todo = todo[~ok]
         if todo.size == 0:
             break

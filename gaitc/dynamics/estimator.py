@@ -395,13 +395,14 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     ox, oz = jx, jz - h[:, None]
     chain_ay = pitch_joint[None, :] * np.ones((T, 1))
 
-    def normals(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray, active: np.ndarray | None):
+    def normals(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray, before=None):
         fx, fz = m * (a_x - gX), m * (a_z - gZ)
         mom = rz * fx - rx * fz + robot.inertia[None, :, 1] * alpha
         tau0 = planar_sweep(fx, fz, mom, ox, oz, pitch_joint)
         Fx, Fz, dL = fx.sum(axis=1), fz.sum(axis=1), mom.sum(axis=1)
         chain = Chain(jx, np.zeros_like(jx), np.zeros_like(jx), chain_ay, robot.compliance, tau0)
-        split = split_planar(X, Z, owner, stiffness, Fz, -h * Fx - dL, chain, N, robot.reach, active)
+        split = split_planar(X, Z, owner, stiffness, Fz, -h * Fx - dL, chain, N, robot.reach,
+                             None if before is None else before.active, like=before)
         return split, (fx, fz, mom, Fx, Fz, dL)
 
     # pass A: the smooth part of the rest motion, its normal forces and the travel they allow
@@ -424,7 +425,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     ax = full[:, :N] + impulse(second_derivative(travel[:, None], dt), events, windows)
     az, alpha = full[:, N:2 * N], full[:, 2 * N:]
     # pass B: the whole motion, warm-started
-    split, (fx, fz, mom, Fx, Fz, dL) = normals(ax, az, alpha, split.active)
+    split, (fx, fz, mom, Fx, Fz, dL) = normals(ax, az, alpha, split)
     sup = _supports(split.normal, X, Y)
     u = _planar_point_velocity(body, ident, sup, gamma, dt)
     need = np.stack([Fx, np.zeros(T), np.zeros(T)], axis=1)
@@ -715,17 +716,19 @@ def _spatial_along_curve(frames: Frames, to_rest, rotate, dt: float) -> np.ndarr
 
 
 def estimate(traj: Trajectory, profile: Profile, env: Environment, *, friction_model: str = "stick",
-             window: float = 0.02) -> TorqueEstimate:
+             window: float = 0.02, frames: Frames | None = None) -> TorqueEstimate:
     """Joint torques and derived figures of ``traj`` (angles (T, J) rad) on ``profile`` and ``env``.
 
     friction_model: ``stick`` (static friction up to mu N, the body's travel from its supports) or
                     ``chapter`` (eq. 30 everywhere, the body sliding along its own curve)
     window:         s, averaging window of the sustained peak (0 or < one sample: no averaging)
+    frames:         ``link_frames(profile, traj.angles)`` when the caller has it already
     """
     _validate(traj, profile, friction_model, window)
     if not isinstance(env, Environment):
         raise InputError(f"environment must be an Environment, not {type(env).__name__}")
-    frames = link_frames(profile, traj.angles)
+    if frames is None or frames.samples != traj.samples:
+        frames = link_frames(profile, traj.angles)
     dt = 1.0 / traj.rate if traj.samples > 1 else 1.0
     robot = _robot(profile, frames, dt)
     if frames.pitch is not None:

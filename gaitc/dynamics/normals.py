@@ -32,7 +32,7 @@ When the required centre of pressure is outside every support's reach the body c
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -73,6 +73,7 @@ class Split:
             ``Z = floor[0] + floor[1] X + floor[2] Y`` with the head link held where the rest put it
             (the multipliers: sinkage and tilt)
     torque: (T, J) N m the joint torques with these forces (None without a chain)
+    problem: the planar solver's prepared geometry (reused by a later split of the same poses)
     """
 
     normal: np.ndarray
@@ -80,6 +81,7 @@ class Split:
     unbalanced: np.ndarray
     floor: np.ndarray
     torque: np.ndarray | None = None
+    problem: object = field(default=None, repr=False)
 
 
 class _Links:
@@ -533,9 +535,13 @@ def _prefix_rows(v: np.ndarray) -> np.ndarray:
 class _PlanarProblem:
     """The planar split's data in (points | joints, time) layout."""
 
-    def __init__(self, X, Z, owner, stiffness, load, moment, chain: Chain | None, links: int):
-        self.X = np.ascontiguousarray(X.T)  # (P, T)
-        self.Z = np.ascontiguousarray(Z.T)
+    def __init__(self, X, Z, owner, stiffness, load, moment, chain: Chain | None, links: int,
+                 like: _PlanarProblem | None = None):
+        """``like``: a problem of the same body and poses (only the loads differ): its geometry is
+        reused."""
+        same = like is not None and like.X.shape == X.T.shape and (like.chain is None) == (chain is None)
+        self.X = like.X if same else np.ascontiguousarray(X.T)  # (P, T)
+        self.Z = like.Z if same else np.ascontiguousarray(Z.T)
         self.owner = owner
         self.inv_k = 1.0 / stiffness
         self.links = links
@@ -547,12 +553,15 @@ class _PlanarProblem:
             self.chain = None
             self.sag0 = np.zeros_like(self.Z)
             return
-        self.cp = chain.compliance * (chain.ay[0] if chain.ay.ndim == 2 else chain.ay)  # (J,)
-        self.Xj = np.ascontiguousarray(chain.X.T)  # (J, T)
+        if same:
+            self.cp, self.Xj, self.S2, self.S1, self.S0 = like.cp, like.Xj, like.S2, like.S1, like.S0
+        else:
+            self.cp = chain.compliance * (chain.ay[0] if chain.ay.ndim == 2 else chain.ay)  # (J,)
+            self.Xj = np.ascontiguousarray(chain.X.T)  # (J, T)
+            self.S2 = _suffix_rows(self.cp[:, None])[:, 0]  # (J + 1,)
+            self.S1 = _suffix_rows(-self.cp[:, None] * self.Xj)  # (J + 1, T)
+            self.S0 = _suffix_rows(self.cp[:, None] * self.Xj * self.Xj)
         self.tau0 = np.ascontiguousarray(chain.tau0.T)
-        self.S2 = _suffix_rows(self.cp[:, None])[:, 0]  # (J + 1,)
-        self.S1 = _suffix_rows(-self.cp[:, None] * self.Xj)  # (J + 1, T)
-        self.S0 = _suffix_rows(self.cp[:, None] * self.Xj * self.Xj)
         self.sag0 = self.sag(self.tau0, np.arange(T))
 
     def sag(self, tau: np.ndarray, cols: np.ndarray) -> np.ndarray:
@@ -591,7 +600,11 @@ class _PlanarProblem:
         lam = np.zeros((2, R))
         unb = np.zeros(R)
         self.rigid = counts > 24
-        for lo, hi, how in ((0, 10, self._solve_small), (11, 24, self._solve_big), (25, P, self._solve_floor)):
+        # many sets: those of similar size together (a padded set costs the square of its size)
+        small = ((0, 2), (3, 3), (4, 6), (7, 10)) if R > 512 else ((0, 10),)
+        groups = (*((lo, hi, self._solve_small) for lo, hi in small), (11, 24, self._solve_big),
+                  (25, P, self._solve_floor))
+        for lo, hi, how in groups:
             sel = np.flatnonzero((counts >= lo) & (counts <= hi))
             if sel.size == 0:
                 continue
@@ -711,10 +724,11 @@ def _stack2(H: list) -> np.ndarray:
 
 def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
                  moment: np.ndarray, chain: Chain | None, links: int, reach: float,
-                 active: np.ndarray | None = None, iterations: int = 40) -> Split:
+                 active: np.ndarray | None = None, iterations: int = 40, like: Split | None = None) -> Split:
     """``split_normals`` for a planar body (Y = 0, pitch axes): the same forces, faster.
 
     X, Z (T, P) m rest coordinates; moment (T,) N m the needed sum N X; others as split_normals.
+    like: an earlier split of the same body and poses (other loads): its geometry is reused.
     """
     T, Pn = X.shape
     if links > ELASTIC_LINKS:
@@ -724,9 +738,11 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         sub = np.arange(0, T, 8)
         ch = None if chain is None else Chain(chain.X[sub], chain.Y[sub], chain.ax[sub], chain.ay[sub],
                                               chain.compliance, chain.tau0[sub])
-        first = split_planar(X[sub], Z[sub], owner, stiffness, load[sub], moment[sub], ch, links, reach)
+        Zs = Z[sub]
+        guess = Zs < Zs.min(axis=1, keepdims=True) + 10 * FLOOR_SINK
+        first = split_planar(X[sub], Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, guess)
         active = first.active[np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)]
-    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links)
+    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem)
     Zp = prob.Z
     zmin = Zp.min(axis=0)
     cand = Zp < zmin + max(reach, 4 * FLOOR_SINK)
@@ -817,4 +833,4 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         unbalanced[todo] = us
         if torque is not None:
             torque[todo] = gen.torque(Nt[todo], local)
-    return Split(Nt, Nt > 0, unbalanced, floor, torque)
+    return Split(Nt, Nt > 0, unbalanced, floor, torque, prob)

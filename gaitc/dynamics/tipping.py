@@ -101,7 +101,6 @@ class _PairState:
     height: np.ndarray
     foot: np.ndarray
     low: np.ndarray  # m, height of the lowest other contact point above the line
-    low_id: np.ndarray
 
 
 def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan_slope: float) -> _PairState:
@@ -118,12 +117,11 @@ def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan
     xg = (gc[:, 0] - xa) * c + (gc[:, 2] - za) * s
     hg = -(gc[:, 0] - xa) * s + (gc[:, 2] - za) * c
     foot = (xg - hg * tan_slope) / length
-    pts = frames.points(g, rows)
-    z = -(pts.x - xa[:, None]) * s[:, None] + (pts.z - za[:, None]) * c[:, None]
-    ids = pts.ident if pts.ident is not None else np.broadcast_to(np.arange(z.shape[1]), z.shape)
-    z = np.where((ids == a[:, None]) | (ids == b[:, None]), np.inf, z)
-    i = z.argmin(axis=1)
-    return _PairState(g, hg, foot, z[np.arange(R), i], ids[np.arange(R), i])
+    z = frames.heights(g, rows, xa, za)
+    r = np.arange(R)
+    z[r, a] = np.inf
+    z[r, b] = np.inf
+    return _PairState(g, hg, foot, z.min(axis=1))
 
 
 #: how far (share of the pair's span) the CoG's foot may be outside a support pair and still count
@@ -255,7 +253,7 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
 
 
 def _take(st: _PairState, sel) -> _PairState:
-    return _PairState(st.gamma[sel], st.height[sel], st.foot[sel], st.low[sel], st.low_id[sel])
+    return _PairState(st.gamma[sel], st.height[sel], st.foot[sel], st.low[sel])
 
 
 def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float, g_along: float, g_up: float,
@@ -343,11 +341,9 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
             sub = rows[:n]
             gd = gc[:n] + np.array([st[0] for st in state])
             c, s = np.cos(gd), np.sin(gd)
-            pts = frames.points(gd, sub)
-            ids = pts.ident if pts.ident is not None else np.broadcast_to(np.arange(pts.x.shape[1]), pts.x.shape)
             px, pz = _points_of(frames, np.full(n, pivot), sub)
-            z = -(pts.x - px[:, None]) * s[:, None] + (pts.z - pz[:, None]) * c[:, None]
-            z = np.where(ids == pivot, np.inf, z)
+            z = frames.heights(gd, sub, px, pz)  # column = material identity
+            z[:, pivot] = np.inf
             hit = z.min(axis=1) < -_LAND_TOL
             f = int(np.argmax(hit)) if hit.any() else n
             gamma[sub[:f]] = gd[:f]
@@ -358,17 +354,18 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
                 row, g, cf, sf = int(sub[f]), float(gd[f]), float(c[f]), float(s[f])
                 zz, P = z[f].copy(), np.array([px[f], pz[f]])
                 rg = rc[f]
+                cxr, czr = frames.corner_x[row], frames.corner_z[row]
                 while zz.min() < -_LAND_TOL:
                     i = int(np.argmin(zz))
-                    xc = (pts.x[f, i] - P[0]) * cf + (pts.z[f, i] - P[1]) * sf
+                    xc = (cxr[i] - P[0]) * cf + (czr[i] - P[1]) * sf
                     xg = rg[0] * cf + rg[1] * sf - (-rg[0] * sf + rg[1] * cf) * tan_slope
                     if not (xc * xg > 0 and abs(xg) > abs(xc)):
-                        landed_on = (pivot, int(ids[f, i])) if xc > 0 else (int(ids[f, i]), pivot)
+                        landed_on = (pivot, i) if xc > 0 else (i, pivot)
                         break
-                    pivot = int(ids[f, i])  # the CoG is beyond it
-                    P = np.array(_points_of(frames, np.array([pivot]), np.array([row]))).ravel()
-                    zz = -(pts.x[f] - P[0]) * sf + (pts.z[f] - P[1]) * cf
-                    zz = np.where(ids[f] == pivot, np.inf, zz)
+                    pivot = i  # the CoG is beyond it
+                    P = np.array([cxr[i], czr[i]])
+                    zz = (czr - P[1]) * cf - (cxr - P[0]) * sf
+                    zz[pivot] = np.inf
                     gnew, rnew, Inew = geometry(np.array([row]), pivot)
                     rg = rnew[0]
                     prev = (gnew[0], rnew[0], Inew[0])
