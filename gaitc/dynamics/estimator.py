@@ -482,16 +482,19 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     out = []
     impact = robot.handover
     look = 8 * impact  # how far back a hand-over is looked for
+    held_all = None
+    P = ident.shape[1]
+    boxed = P == 2 * robot.frames.links and bool(np.all(ident // 4 == np.arange(P)[None, :] // 2))
     for k1, k2 in events:
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
         start = None
         lo = max(0, k1 - look)
-        if new:
-            nrm = normal[lo:k1]
-            held = nrm > 1e-3 * nrm.sum(axis=1, keepdims=True)
-            ids = ident[lo:k1]
+        if new and held_all is None:
+            held_all = normal > 1e-3 * normal.sum(axis=1, keepdims=True)
         for p in new:
-            loaded = ((ids == p) & held).any(axis=1)
+            # the columns point p can be in: its link's two corners, or its own chain point
+            cols = [2 * (p // 4), 2 * (p // 4) + 1] if boxed else slice(None)
+            loaded = ((ident[lo:k1, cols] == p) & held_all[lo:k1, cols]).any(axis=1)
             if not loaded[-1]:
                 continue
             off = np.flatnonzero(~loaded)

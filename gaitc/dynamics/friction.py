@@ -158,17 +158,24 @@ def _solve_line(w: np.ndarray, u: np.ndarray, need: np.ndarray, iterations: int)
     hi = np.where(wide, np.where(loaded, -u, -np.inf).max(axis=1) + 10 * CREEP, hi)
     lo[empty], hi[empty] = -1.0, 1.0
     tol = 1e-10 * (1.0 + W)
+    rows = np.arange(V.size)  # the rows not yet converged
     for _ in range(iterations):
-        G, dG = residual(V)
-        done = np.abs(G) <= tol
+        x = u[rows] + V[rows, None]
+        s = np.sqrt(x * x + CREEP**2)
+        wr = w[rows]
+        G = -(wr * x / s).sum(axis=1) - need[rows]
+        done = np.abs(G) <= tol[rows]
         if done.all():
             break
-        hi = np.where(G < 0, V, hi)
-        lo = np.where(G > 0, V, lo)
+        rows, G, s, wr = rows[~done], G[~done], s[~done], wr[~done]
+        dG = -(wr * CREEP**2 / s**3).sum(axis=1)  # G decreases in V
+        v = V[rows]
+        h = hi[rows] = np.where(G < 0, v, hi[rows])
+        l = lo[rows] = np.where(G > 0, v, lo[rows])
         with np.errstate(divide="ignore", invalid="ignore"):
-            Vn = V - G / dG
-        bad = ~np.isfinite(Vn) | (Vn <= lo) | (Vn >= hi)
-        V = np.where(done, V, np.where(bad, 0.5 * (lo + hi), Vn))
+            Vn = v - G / dG
+        bad = ~np.isfinite(Vn) | (Vn <= l) | (Vn >= h)
+        V[rows] = np.where(bad, 0.5 * (l + h), Vn)
     return np.where(empty, 0.0, V)
 
 

@@ -562,14 +562,26 @@ class _PlanarProblem:
             self.S1 = _suffix_rows(-self.cp[:, None] * self.Xj)  # (J + 1, T)
             self.S0 = _suffix_rows(self.cp[:, None] * self.Xj * self.Xj)
         self.tau0 = np.ascontiguousarray(chain.tau0.T)
-        self.sag0 = self.sag(self.tau0, np.arange(T))
+        self.sag0 = self.sag(self.tau0, slice(None))
 
-    def sag(self, tau: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    @property
+    def f0(self) -> np.ndarray:
+        """(P, T) m: each point's gap to the rest plane with the servos yielding to the loads
+        without floor forces (the KKT system's right-hand side)."""
+        if getattr(self, "_f0", None) is None:
+            self._f0 = self.Z + self.sag0
+        return self._f0
+
+    def sag(self, tau: np.ndarray, cols: np.ndarray | slice) -> np.ndarray:
         """(P, R) m each point rises as the servos yield to ``tau`` (J, R) at samples ``cols``."""
         ct = self.cp[:, None] * tau
         ub = _suffix_rows(ct)
         uw = _suffix_rows(ct * self.Xj[:, cols])
-        return uw[self.owner] - self.X[:, cols] * ub[self.owner]
+        X = self.X[:, cols]
+        if self.owner.size == 2 * self.links:  # two corners per link: broadcast over the pairs
+            R = X.shape[1]
+            return (uw[:, None, :] - X.reshape(self.links, 2, R) * ub[:, None, :]).reshape(2 * self.links, R)
+        return uw[self.owner] - X * ub[self.owner]
 
     def torque(self, Nf: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """(J, R) N m joint torques with forces Nf (P, R) on the points at samples ``cols``."""
@@ -612,13 +624,11 @@ class _PlanarProblem:
             c = cols[sel]
             K = idx.shape[0]
             ar = np.broadcast_to(c, (K, sel.size))
-            Xk = np.where(valid, self.X[idx, ar], 0.0)
-            fk = np.where(valid, self.Z[idx, ar] + self.sag0[idx, ar], 0.0)
+            Xk = self.X[idx, ar] * valid
+            fk = self.f0[idx, ar] * valid
             Nk, lk, ub = how(idx, valid, Xk, fk, self.owner[idx], self.load[c], self.moment[c], c)
             kk, rr = np.nonzero(valid)
-            Ns = np.zeros((P, sel.size))
-            Ns[idx[kk, rr], rr] = Nk[kk, rr]
-            Nf[:, sel] = Ns
+            Nf[idx[kk, rr], sel[rr]] = Nk[kk, rr]
             lam[:, sel] = lk
             unb[sel] = ub
         return Nf, lam, unb
@@ -631,7 +641,7 @@ class _PlanarProblem:
                 if self.chain is not None:
                     mab = np.maximum(ok[a], ok[b])
                     g = Xk[a] * Xk[b] * self.S2[mab] + (Xk[a] + Xk[b]) * self.S1[mab, cols] + self.S0[mab, cols]
-                    g = np.where(valid[a] & valid[b], g, 0.0)
+                    g *= valid[a] & valid[b]
                 else:
                     g = np.zeros(R)
                 if a == b:
@@ -760,12 +770,14 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
             break  # no longer settling: the primal method below finishes these
         full = todo.size == T
         cols = todo
+        at = slice(None) if full else cols  # the columns, as a view when all
         Ac = A if full else A[:, cols]
         Nc, lk, ub = prob.solve(Ac, cols)
         if prob.chain is not None:
-            tc = prob.torque(Nc, cols)
-            # (a set solved on the floor's springs alone is judged the same way: its own sag only)
-            sag = np.where(prob.rigid[None, :], prob.sag0[:, cols], prob.sag(tc, cols))
+            tc = prob.torque(Nc, at)
+            sag = prob.sag(tc, at)
+            if prob.rigid.any():  # a set solved on the floor's springs alone is judged on its own sag
+                sag[:, prob.rigid] = prob.sag0[:, cols[prob.rigid]]
         else:
             tc, sag = None, 0.0
         Xc = prob.X if full else prob.X[:, cols]
@@ -801,12 +813,12 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
                 grow[most[pick], np.flatnonzero(pick)] = True
         new = (Ac & ~drop) | grow
         done = (new == Ac).all(axis=0)
-        N[:, cols] = Nc
-        lam[:, cols] = lk
-        unb[cols] = ub
+        N[:, at] = Nc
+        lam[:, at] = lk
+        unb[at] = ub
         if tc is not None:
-            tau[:, cols] = tc
-        A[:, cols] = new
+            tau[:, at] = tc
+        A[:, at] = new
         todo = cols[~done]
     Nt = np.ascontiguousarray(N.T)
     unbalanced = np.zeros((T, 3))

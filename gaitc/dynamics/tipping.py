@@ -269,8 +269,6 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     rotation integrated through it, then the block checked for a landing at once.
     """
     T = frames.samples
-    cog = frames.cog[:, [0, 2]]
-    com = np.stack([frames.cx, frames.cz], axis=-1)
     ia, ib = old
     Isum = float(inertia_yy.sum())
     masses = frames.frames.masses
@@ -281,9 +279,9 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
         xa, za = _points_of(frames, np.full(R, ia), rows)
         xb, zb = _points_of(frames, np.full(R, ib), rows)
         px, pz = _points_of(frames, np.full(R, pv), rows)
-        P = np.stack([px, pz], axis=1)
-        d = com[rows] - P[:, None, :]
-        return np.arctan2(zb - za, xb - xa), cog[rows] - P, (d * d).sum(axis=2) @ masses + Isum
+        dx, dz = frames.cx[rows] - px[:, None], frames.cz[rows] - pz[:, None]
+        r = np.stack([frames.gx[rows] - px, frames.gz[rows] - pz], axis=1)
+        return np.arctan2(zb - za, xb - xa), r, (dx * dx + dz * dz) @ masses + Isum
 
     def accel(g: float, r0: float, r1: float, Ip: float) -> float:
         """Angular acceleration about +y of the body pivoting with the floor at angle g:
@@ -309,15 +307,16 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     while j < last and landed_on is None:
         rows = np.arange(j, min(last, j + block))
         gc, rc, Ic = geometry(rows, pivot)
+        gl, rl, il = gc.tolist(), rc.tolist(), Ic.tolist()  # Python floats: the loop below is scalar
         state = []
         back = False
         for m in range(rows.size):
-            span = rows[m] * dt - t_prev
+            span = int(rows[m]) * dt - t_prev
             n = max(1, int(math.ceil(span / SUBSTEP - 1e-6)))
             h = span / n
-            g0, g1 = prev[0], gc[m]
-            x0, x1, z0, z1 = prev[1][0], rc[m, 0], prev[1][1], rc[m, 1]
-            i0, i1 = prev[2], Ic[m]
+            g0, g1 = float(prev[0]), gl[m]
+            x0, x1, z0, z1 = float(prev[1][0]), rl[m][0], float(prev[1][1]), rl[m][1]
+            i0, i1 = float(prev[2]), il[m]
 
             def f(s: float, ph: float, g0=g0, g1=g1, x0=x0, x1=x1, z0=z0, z1=z1, i0=i0, i1=i1) -> float:
                 # the geometry interpolated across the sample
@@ -331,7 +330,7 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
                 k4v, k4x = f(s1, phi + h * k3x), omega + h * k3v
                 phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
                 omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
-            prev, t_prev = (gc[m], rc[m], Ic[m]), rows[m] * dt
+            prev, t_prev = (gl[m], rl[m], il[m]), int(rows[m]) * dt
             if sign * phi < 0:
                 back = True
                 break
