@@ -22,7 +22,9 @@ computed in that plane (2-D arrays, angles instead of rotation matrices): the ch
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -99,6 +101,9 @@ class TorqueEstimate:
     link_moment:   (T, N, 3) N m, floor frame: its moment about the floor-frame origin
     world:         the link poses in the floor frame (X uphill along the initial heading, Z up)
     friction_model, window (s), environment, note
+
+    ``link_force``, ``link_moment`` and ``world`` are built when first read (``check`` needs none
+    of them); ``deferred`` builds them.
     """
 
     torque: np.ndarray
@@ -120,13 +125,30 @@ class TorqueEstimate:
     pull: np.ndarray
     residual: np.ndarray
     torque_tail: np.ndarray
-    link_force: np.ndarray = field(repr=False)
-    link_moment: np.ndarray = field(repr=False)
-    world: Frames = field(repr=False)
+    deferred: Callable[[], tuple[np.ndarray, np.ndarray, Frames]] = field(repr=False, compare=False)
     friction_model: str = "stick"
     window: float = 0.02
     environment: Environment | None = None
     note: str = ""
+
+    @cached_property
+    def _built(self) -> tuple[np.ndarray, np.ndarray, Frames]:
+        force, moment, world = self.deferred()
+        for arr in (force, moment):
+            arr.flags.writeable = False
+        return force, moment, world
+
+    @property
+    def link_force(self) -> np.ndarray:
+        return self._built[0]
+
+    @property
+    def link_moment(self) -> np.ndarray:
+        return self._built[1]
+
+    @property
+    def world(self) -> Frames:
+        return self._built[2]
 
 
 def windowed(x: np.ndarray, samples: int) -> np.ndarray:
@@ -454,18 +476,22 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     head = planar_sweep(fxe, fze, mome, ox, oz, pitch_joint, "head")
     tail = planar_sweep(fxe, fze, mome, ox, oz, pitch_joint, "tail")
 
-    # world poses (floor frame): the rest pose moved along X by the travel
-    tip_x = head_x[:, 0] + travel
-    world = pitch_frames(phi, frames.lengths, frames.masses, frames.sizes, frames.axes,
-                         np.stack([tip_x, head_z[:, 0]], axis=1))
-    wcog = world.cog
-    link_force = np.zeros((T, N, 3))
-    link_force[..., 0], link_force[..., 2] = ext_x, ext_z
-    link_moment = np.zeros((T, N, 3))
-    # about the floor-frame origin: the moment about the CoG plus cog x force (y components)
-    link_moment[..., 1] = ext_m + wcog[:, 2, None] * ext_x - wcog[:, 0, None] * ext_z
-    normal = ext_z
-    return _Outcome(0.5 * (head + tail), tail, world, sol, pull, res, link_force, link_moment, normal)
+    # the CoG in the floor frame: over the rest frame's origin, moved along X by the travel
+    cog_world = np.zeros((T, 3))
+    cog_world[:, 0], cog_world[:, 2] = travel, h
+
+    def deferred() -> tuple[np.ndarray, np.ndarray, Frames]:
+        # world poses (floor frame): the rest pose moved along X by the travel
+        world = pitch_frames(phi, frames.lengths, frames.masses, frames.sizes, frames.axes,
+                             np.stack([head_x[:, 0] + travel, head_z[:, 0]], axis=1))
+        link_force = np.zeros((T, N, 3))
+        link_force[..., 0], link_force[..., 2] = ext_x, ext_z
+        link_moment = np.zeros((T, N, 3))
+        # about the floor-frame origin: the moment about the CoG plus cog x force (y components)
+        link_moment[..., 1] = ext_m + h[:, None] * ext_x - travel[:, None] * ext_z
+        return link_force, link_moment, world
+
+    return _Outcome(0.5 * (head + tail), tail, cog_world, sol, pull, res, ext_z, deferred)
 
 
 def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndarray, normal: np.ndarray,
@@ -484,7 +510,7 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     look = 8 * impact  # how far back a hand-over is looked for
     held_all = None
     P = ident.shape[1]
-    boxed = P == 2 * robot.frames.links and bool(np.all(ident // 4 == np.arange(P)[None, :] // 2))
+    boxed = 2 * robot.frames.links == P and bool(np.all(ident // 4 == np.arange(P)[None, :] // 2))
     for k1, k2 in events:
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
         start = None
@@ -552,13 +578,12 @@ def _planar_along_curve(frames: Frames, phi: np.ndarray, com_x: np.ndarray, com_
 class _Outcome:
     torque: np.ndarray
     torque_tail: np.ndarray
-    world: Frames
+    cog: np.ndarray  # (T, 3) m, floor frame
     friction: fr.FrictionSolution
     pull: np.ndarray
     residual: np.ndarray
-    link_force: np.ndarray
-    link_moment: np.ndarray
     normal: np.ndarray
+    deferred: Callable[[], tuple[np.ndarray, np.ndarray, Frames]]  # link_force, link_moment, world
 
 
 # ============================================================================ spatial bodies
@@ -690,8 +715,8 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     tail = sweep(world, f, mom, wcog, side="tail")
     moment_origin = ext_m + cross(np.broadcast_to(wcog[:, None, :], ext_f.shape), ext_f)
     normal = _to_links(split.normal, owner, partner, N)
-    return _Outcome(0.5 * (head.torque + tail.torque), tail.torque, world, sol, pull, residual, ext_f,
-                    moment_origin, normal)
+    return _Outcome(0.5 * (head.torque + tail.torque), tail.torque, wcog, sol, pull, residual, normal,
+                    lambda: (ext_f, moment_origin, world))
 
 
 def _spatial_point_velocity(allpos: np.ndarray, ident: np.ndarray, sup: _Supports, dt: float) -> np.ndarray:
@@ -760,7 +785,7 @@ def _figures(traj: Trajectory, env: Environment, model: str, window: float, out:
     power = torque * speed
     mag = np.abs(power)
     energy = float(0.5 * dt * (mag[1:].sum() + mag[:-1].sum())) if T > 1 else 0.0
-    cog = out.world.cog
+    cog = out.cog
     shift = cog[-1, :2] - cog[0, :2]
     distance = float(np.hypot(*shift))
     advance = float(shift[0])
@@ -774,14 +799,13 @@ def _figures(traj: Trajectory, env: Environment, model: str, window: float, out:
         epd = energy / distance
     required = out.friction.required
     slipping = np.nan_to_num(required, nan=0.0) > env.friction * (1 + 1e-9)
-    for arr in (torque, out.torque_tail, speed, power, required, out.normal, out.pull, out.residual,
-                out.link_force, out.link_moment):
+    for arr in (torque, out.torque_tail, speed, power, required, out.normal, out.pull, out.residual):
         arr.flags.writeable = False
     return TorqueEstimate(
         torque=torque, peak_torque=peak, raw_peak=raw, rms_torque=rms, peak_time=peak_time, speed=speed,
         power=power, energy=energy, distance=distance, advance=advance, energy_per_distance=epd,
         required_friction=required, slipping=slipping, slip_fraction=out.friction.slip,
         contact=out.normal > 0, normal_force=out.normal, pull=out.pull, residual=out.residual,
-        torque_tail=out.torque_tail, link_force=out.link_force, link_moment=out.link_moment, world=out.world,
-        friction_model=model, window=float(window), environment=env, note=note,
+        torque_tail=out.torque_tail, deferred=out.deferred, friction_model=model, window=float(window),
+        environment=env, note=note,
     )

@@ -548,7 +548,6 @@ class _PlanarProblem:
         self.load = np.maximum(load, 0.0)
         self.moment = moment
         self.chain = chain
-        T = X.shape[0]
         if chain is None or chain.X.shape[1] == 0:
             self.chain = None
             self.sag0 = np.zeros_like(self.Z)
