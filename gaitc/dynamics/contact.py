@@ -105,7 +105,9 @@ class PlanarBody:
         self.frames = frames
         self.samples, self.links = frames.samples, frames.links
         self.boxed = boxed(frames)
-        self.c, self.s = np.cos(frames.pitch), np.sin(frames.pitch)
+        # cos and sin of the links' pitch: the rotation matrices hold them (R = Rot_y(pitch))
+        self.c = np.ascontiguousarray(frames.R[..., 0, 0])
+        self.s = np.ascontiguousarray(frames.R[..., 0, 2])
         self.cx = np.ascontiguousarray(frames.com[..., 0])
         self.cz = np.ascontiguousarray(frames.com[..., 2])
         self.px = np.ascontiguousarray(frames.p[..., 0])
@@ -114,20 +116,30 @@ class PlanarBody:
         self.hz = 0.5 * frames.sizes[:, 2]
         self.cog = frames.cog
         self.gx, self.gz = self.cog[:, 0].copy(), self.cog[:, 2].copy()
-        N, T = self.links, self.samples
+        N = self.links
         if self.boxed:
             self.owner = np.repeat(np.arange(N), 2)
             self.share = np.repeat(self.hx, 2)
-            bx = np.array([-1.0, -1.0, 1.0, 1.0])
-            bz = np.array([-1.0, 1.0, -1.0, 1.0])
-            hx, hz = self.hx[:, None] * bx, self.hz[:, None] * bz  # (N, 4)
-            c, s = self.c[:, :, None], self.s[:, :, None]
-            self.corner_x = (self.cx[:, :, None] + hx * c + hz * s).reshape(T, 4 * N)
-            self.corner_z = (self.cz[:, :, None] - hx * s + hz * c).reshape(T, 4 * N)
+            self.corner_x = self._corners(self.cx, self.hx * self.c, self.hz * self.s)
+            self.corner_z = self._corners(self.cz, -self.hx * self.s, self.hz * self.c)
         else:
             self.owner, self.share = chain_shares(frames.lengths)
             self.corner_x, self.corner_z = self.px, self.pz
+        # the same, corner-major (C, T): operations over time run along contiguous rows
+        self.cornerT_x = np.ascontiguousarray(self.corner_x.T)
+        self.cornerT_z = np.ascontiguousarray(self.corner_z.T)
         self._base = 4 * np.arange(N)
+
+    @staticmethod
+    def _corners(centre: np.ndarray, along: np.ndarray, up: np.ndarray) -> np.ndarray:
+        """(T, 4 N) one coordinate of every corner, column 4 k + 2 [bx > 0] + [bz > 0], from the
+        link centres' and the half-axes' components (T, N) each: ``centre + bx along + bz up``."""
+        T, N = centre.shape
+        out = np.empty((T, N, 4))
+        back, front = centre - along, centre + along
+        out[..., 0], out[..., 1] = back - up, back + up
+        out[..., 2], out[..., 3] = front - up, front + up
+        return out.reshape(T, 4 * N)
 
     def points(self, gamma, rows: np.ndarray | slice = slice(None)) -> Points:
         """The contact points for floor angle(s) ``gamma`` (body frame, y = 0): the two corners of
@@ -164,12 +176,15 @@ class PlanarBody:
         return np.take(self.corner_x, at), np.take(self.corner_z, at)
 
     def heights(self, gamma: np.ndarray, rows: np.ndarray | slice, x0: np.ndarray, z0: np.ndarray) -> np.ndarray:
-        """(R, C) m: every corner's height above the line at floor angle ``gamma`` (R,) through
-        the body-frame point (x0, z0) (R,) at samples ``rows``; column = material identity. The
+        """(C, R) m: every corner's height above the line at floor angle ``gamma`` (R,) through
+        the body-frame point (x0, z0) (R,) at samples ``rows``; row = material identity. The
         lowest corner of a box is always one of its downward face's, so minima over all corners
         are those over ``points``."""
-        c, s = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
-        return (self.corner_z[rows] - z0[:, None]) * c - (self.corner_x[rows] - x0[:, None]) * s
+        c, s = np.cos(gamma), np.sin(gamma)
+        out = self.cornerT_z[:, rows] * c
+        out -= self.cornerT_x[:, rows] * s
+        out -= z0 * c - x0 * s
+        return out
 
 
 @dataclass(frozen=True)
@@ -261,7 +276,7 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
         span = 1e-12 * (np.abs(xa) + np.abs(xb)) + 1e-12
         ok = (xa <= f + span) & (xb >= f - span)
         if pts.ident is not None:
-            ok &= body.heights(g, sel, gx[sel], gz[sel]).min(axis=1) + h >= -1e-9
+            ok &= body.heights(g, sel, gx[sel], gz[sel]).min(axis=0) + h >= -1e-9
         todo = todo[~ok]
         if todo.size == 0:
             break

@@ -536,12 +536,14 @@ class _PlanarProblem:
     """The planar split's data in (points | joints, time) layout."""
 
     def __init__(self, X, Z, owner, stiffness, load, moment, chain: Chain | None, links: int,
-                 like: _PlanarProblem | None = None):
+                 like: _PlanarProblem | None = None, points_first: bool = False):
         """``like``: a problem of the same body and poses (only the loads differ): its geometry is
-        reused."""
-        same = like is not None and like.X.shape == X.T.shape and (like.chain is None) == (chain is None)
-        self.X = like.X if same else np.ascontiguousarray(X.T)  # (P, T)
-        self.Z = like.Z if same else np.ascontiguousarray(Z.T)
+        reused. ``points_first``: X, Z (P, T) and the chain's X, tau0 (J, T), ay (J,) already."""
+        tr = (lambda a: np.ascontiguousarray(a)) if points_first else (lambda a: np.ascontiguousarray(a.T))
+        shape = X.shape if points_first else X.shape[::-1]
+        same = like is not None and like.X.shape == shape and (like.chain is None) == (chain is None)
+        self.X = like.X if same else tr(X)  # (P, T)
+        self.Z = like.Z if same else tr(Z)
         self.owner = owner
         self.inv_k = 1.0 / stiffness
         self.links = links
@@ -553,14 +555,15 @@ class _PlanarProblem:
             self.sag0 = np.zeros_like(self.Z)
             return
         if same:
-            self.cp, self.Xj, self.S2, self.S1, self.S0 = like.cp, like.Xj, like.S2, like.S1, like.S0
+            self.ay, self.cp, self.Xj, self.S2, self.S1, self.S0 = like.ay, like.cp, like.Xj, like.S2, like.S1, like.S0
         else:
-            self.cp = chain.compliance * (chain.ay[0] if chain.ay.ndim == 2 else chain.ay)  # (J,)
-            self.Xj = np.ascontiguousarray(chain.X.T)  # (J, T)
+            self.ay = chain.ay if points_first else (chain.ay[0] if chain.ay.ndim == 2 else chain.ay)  # (J,)
+            self.cp = chain.compliance * self.ay
+            self.Xj = tr(chain.X)  # (J, T)
             self.S2 = _suffix_rows(self.cp[:, None])[:, 0]  # (J + 1,)
             self.S1 = _suffix_rows(-self.cp[:, None] * self.Xj)  # (J + 1, T)
             self.S0 = _suffix_rows(self.cp[:, None] * self.Xj * self.Xj)
-        self.tau0 = np.ascontiguousarray(chain.tau0.T)
+        self.tau0 = tr(chain.tau0)
         self.sag0 = self.sag(self.tau0, slice(None))
 
     @property
@@ -595,7 +598,7 @@ class _PlanarProblem:
             qx[0] += NX[0]
         _prefix_rows(q0)
         _prefix_rows(qx)
-        pitch = (self.cp != 0)[:, None]
+        pitch = (self.ay != 0)[:, None]
         return self.tau0[:, cols] - np.where(pitch, qx[:J] - self.Xj[:, cols] * q0[:J], 0.0)
 
     def solve(self, A: np.ndarray, cols: np.ndarray):
@@ -733,29 +736,45 @@ def _stack2(H: list) -> np.ndarray:
 
 def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
                  moment: np.ndarray, chain: Chain | None, links: int, reach: float,
-                 active: np.ndarray | None = None, iterations: int = 40, like: Split | None = None) -> Split:
+                 active: np.ndarray | None = None, iterations: int = 40, like: Split | None = None,
+                 points_first: bool = False) -> Split:
     """``split_normals`` for a planar body (Y = 0, pitch axes): the same forces, faster.
 
     X, Z (T, P) m rest coordinates; moment (T,) N m the needed sum N X; others as split_normals.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
+    points_first: X, Z, active (P, T), the chain's X, tau0 (J, T) and ay (J,), and the split's
+    normal, active (P, T) and torque (J, T) in that layout too (no transposes).
     """
-    T, Pn = X.shape
+    T, Pn = X.shape[::-1] if points_first else X.shape
     if links > ELASTIC_LINKS:
         chain = None  # a very long body: the floor's springs alone share its load (see the note)
     if active is None and T >= 64:
         # the loaded sets change slowly: settle every 8th instant first, start the others from there
         sub = np.arange(0, T, 8)
-        ch = None if chain is None else Chain(chain.X[sub], chain.Y[sub], chain.ax[sub], chain.ay[sub],
-                                              chain.compliance, chain.tau0[sub])
-        Zs = Z[sub]
-        guess = Zs < Zs.min(axis=1, keepdims=True) + 10 * FLOOR_SINK
-        first = split_planar(X[sub], Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, guess)
-        active = first.active[np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)]
-    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem)
+        if points_first:
+            ch = None if chain is None else Chain(chain.X[:, sub], chain.Y, chain.ax, chain.ay,
+                                                  chain.compliance, chain.tau0[:, sub])
+            Xs, Zs = X[:, sub], Z[:, sub]
+            guess = Zs < Zs.min(axis=0) + 10 * FLOOR_SINK
+        else:
+            ch = None if chain is None else Chain(chain.X[sub], chain.Y[sub], chain.ax[sub], chain.ay[sub],
+                                                  chain.compliance, chain.tau0[sub])
+            Xs, Zs = X[sub], Z[sub]
+            guess = Zs < Zs.min(axis=1, keepdims=True) + 10 * FLOOR_SINK
+        first = split_planar(Xs, Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, guess,
+                             points_first=points_first)
+        near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
+        active = first.active[:, near] if points_first else first.active[near]
+    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem,
+                          points_first)
     Zp = prob.Z
     zmin = Zp.min(axis=0)
     cand = Zp < zmin + max(reach, 4 * FLOOR_SINK)
-    A = (np.ascontiguousarray(active.T) if active is not None else Zp < zmin + 4 * FLOOR_SINK) & cand
+    if active is None:
+        active = Zp < zmin + 4 * FLOOR_SINK
+    elif not points_first:
+        active = np.ascontiguousarray(active.T)
+    A = active & cand
     N = np.zeros((Pn, T))
     lam = np.zeros((2, T))
     unb = np.zeros(T)
@@ -819,29 +838,34 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
             tau[:, at] = tc
         A[:, at] = new
         todo = cols[~done]
-    Nt = np.ascontiguousarray(N.T)
     unbalanced = np.zeros((T, 3))
     unbalanced[:, 1] = unb
     unbalanced[~loaded, 0] = -np.maximum(load[~loaded], 0.0)
     unbalanced[~loaded, 1] = -moment[~loaded]
     floor = np.zeros((T, 3))
     floor[:, :2] = lam.T
-    torque = np.ascontiguousarray(tau.T) if prob.chain is not None else None
     if todo.size:  # the few left unsettled: the general method's primal fallback
         target = np.zeros((T, 3))
         target[:, 0] = np.maximum(load, 0.0)
         target[:, 1] = moment
-        gen = _Problem(X[todo], np.zeros((todo.size, Pn)), Z[todo], owner, stiffness, target[todo],
-                       None if chain is None else Chain(chain.X[todo], chain.Y[todo], chain.ax[todo],
-                                                        chain.ay[todo], chain.compliance, chain.tau0[todo]),
-                       True, links)
+        Jn = prob.Xj.shape[0] if prob.chain is not None else 0
+        ch = None if prob.chain is None else Chain(
+            prob.Xj[:, todo].T, np.zeros((todo.size, Jn)), np.zeros((todo.size, Jn)),
+            np.broadcast_to(prob.ay, (todo.size, Jn)).astype(float),
+            chain.compliance, prob.tau0[:, todo].T)
+        gen = _Problem(prob.X[:, todo].T, np.zeros((todo.size, Pn)), prob.Z[:, todo].T, owner, stiffness,
+                       target[todo], ch, True, links)
         local = np.arange(todo.size)
         Np, _ = _primal(gen, local, np.ascontiguousarray(cand[:, todo].T))
         Ns, ls, us = _solve_active(gen, local, Np > 0)
         good = (Ns >= -1e-9 * target[todo, :1]).all(axis=1)
-        Nt[todo] = np.where(good[:, None], np.maximum(Ns, 0.0), Np)
+        N[:, todo] = np.where(good[:, None], np.maximum(Ns, 0.0), Np).T
         floor[todo] = np.where(good[:, None], ls, 0.0)
         unbalanced[todo] = us
-        if torque is not None:
-            torque[todo] = gen.torque(Nt[todo], local)
-    return Split(Nt, Nt > 0, unbalanced, floor, torque, prob)
+        if prob.chain is not None:
+            tau[:, todo] = gen.torque(np.ascontiguousarray(N[:, todo].T), local).T
+    torque = tau if prob.chain is not None else None
+    if points_first:
+        return Split(N, N > 0, unbalanced, floor, torque, prob)
+    Nt = np.ascontiguousarray(N.T)
+    return Split(Nt, Nt > 0, unbalanced, floor, None if torque is None else np.ascontiguousarray(torque.T), prob)

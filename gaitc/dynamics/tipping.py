@@ -106,6 +106,8 @@ class _PairState:
 def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan_slope: float) -> _PairState:
     """The support pair(s) a -> b (material identities, scalars or (R,)) carried to ``rows`` (R,)."""
     R = rows.size
+    if R == 1 and np.ndim(a) == 0 and np.ndim(b) == 0:
+        return _pair_state_at(frames, cog, int(a), int(b), int(rows[0]), tan_slope)
     a = np.broadcast_to(np.asarray(a), (R,))
     b = np.broadcast_to(np.asarray(b), (R,))
     xa, za = _points_of(frames, a, rows)
@@ -119,9 +121,24 @@ def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan
     foot = (xg - hg * tan_slope) / length
     z = frames.heights(g, rows, xa, za)
     r = np.arange(R)
-    z[r, a] = np.inf
-    z[r, b] = np.inf
-    return _PairState(g, hg, foot, z.min(axis=1))
+    z[a, r] = np.inf
+    z[b, r] = np.inf
+    return _PairState(g, hg, foot, z.min(axis=0))
+
+
+def _pair_state_at(frames: PlanarBody, cog: np.ndarray, a: int, b: int, t: int, tan_slope: float) -> _PairState:
+    """``_pair_state`` at one sample, in scalars (the loop over a body's history calls it often)."""
+    cx, cz = frames.corner_x[t], frames.corner_z[t]
+    xa, za, xb, zb = float(cx[a]), float(cz[a]), float(cx[b]), float(cz[b])
+    g = math.atan2(zb - za, xb - xa)
+    c, s = math.cos(g), math.sin(g)
+    length = max((xb - xa) * c + (zb - za) * s, 1e-12)
+    gx, gz = float(cog[t, 0]), float(cog[t, 2])
+    xg = (gx - xa) * c + (gz - za) * s
+    hg = -(gx - xa) * s + (gz - za) * c
+    z = (cz - za) * c - (cx - xa) * s
+    z[a] = z[b] = np.inf
+    return _PairState(np.array([g]), np.array([hg]), np.array([(xg - hg * tan_slope) / length]), np.array([z.min()]))
 
 
 #: how far (share of the pair's span) the CoG's foot may be outside a support pair and still count
@@ -341,9 +358,9 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
             gd = gc[:n] + np.array([st[0] for st in state])
             c, s = np.cos(gd), np.sin(gd)
             px, pz = _points_of(frames, np.full(n, pivot), sub)
-            z = frames.heights(gd, sub, px, pz)  # column = material identity
-            z[:, pivot] = np.inf
-            hit = z.min(axis=1) < -_LAND_TOL
+            z = frames.heights(gd, sub, px, pz)  # row = material identity
+            z[pivot] = np.inf
+            hit = z.min(axis=0) < -_LAND_TOL
             f = int(np.argmax(hit)) if hit.any() else n
             gamma[sub[:f]] = gd[:f]
             height[sub[:f]] = -rc[:f, 0] * s[:f] + rc[:f, 1] * c[:f]
@@ -351,7 +368,7 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
                 # a corner reached the floor at sample sub[f]: roll on over it, or landed
                 phi, omega, prev, t_prev = state[f]
                 row, g, cf, sf = int(sub[f]), float(gd[f]), float(c[f]), float(s[f])
-                zz, P = z[f].copy(), np.array([px[f], pz[f]])
+                zz, P = z[:, f].copy(), np.array([px[f], pz[f]])
                 rg = rc[f]
                 cxr, czr = frames.corner_x[row], frames.corner_z[row]
                 while zz.min() < -_LAND_TOL:
