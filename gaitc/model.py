@@ -80,7 +80,8 @@ class Controller:
     device:   Pololu-protocol device number (default 12)
     crc:      append the Maestro CRC-7 to each command
     end:      what streaming does when it stops: ``hold`` the last pose or go ``home`` slowly
-    torque_after: bus servos: leave torque ``on`` or ``off`` after streaming
+    torque_after: after streaming, leave the servos holding (``on``) or let go (``off``: bus servos
+                  torque off, Maestro and SSC-32 pulses off; a Mini SSC II cannot, it keeps holding)
     options:  target-specific settings (validated by the target)
     """
 

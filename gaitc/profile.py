@@ -103,47 +103,57 @@ def _links(top: Reader) -> list[Link]:
 
 
 def _link(parent: Reader, base: Mapping | None, own: Mapping | None, name: str) -> Link:
+    """One link: the ``default`` mapping (``base``) overlaid with the link's own (``head`` or an item
+    of ``list``). A key given but invalid reads as None (its error recorded) and still overrides the
+    default; without a valid length and mass the link is a placeholder (the profile is refused anyway).
+    """
+    sources = [source for source in (base, own) if source is not None]
     values: dict[str, object] = {}
-    for source in (base, own):
-        if source is None:
-            continue
-        lr = Reader(source, _LINK_KEYS, parent.errors)
-        if lr.has("name"):
-            values["name"] = lr.string("name")
-        for key, dim in (("length", "length"), ("mass", "mass")):
-            if lr.has(key):
-                values[key] = lr.quantity(key, dim, positive=True, maximum=100.0)
-        if lr.has("size"):
-            values["size"] = lr.quantity_list("size", "length", 3, positive=True, maximum=100.0)
-        if lr.has("inertia"):
-            raw = source["inertia"]
-            if isinstance(raw, Sequence):
-                values["inertia"] = lr.quantity_list("inertia", "inertia", 3, positive=True)
-            else:
-                values["inertia"] = lr.quantity("inertia", "inertia", positive=True)
-        values.setdefault("_where", source.location)
-    where = values.get("_where") or parent.where()
+    for source in sources:
+        values.update(_link_values(Reader(source, _LINK_KEYS, parent.errors)))
+    label = str(values.get("name") or name)
     length, mass = values.get("length"), values.get("mass")
     if length is None or mass is None:
         if "length" not in values or "mass" not in values:
             parent.error(f"link {name!r} needs a length and a mass (give them under `default`)",
-                         where=where)  # type: ignore[arg-type]
-        return Link(str(values.get("name") or name), 0.1, 0.1, (0.1, 0.03, 0.03), (1e-5, 1e-4, 1e-4))
-    size = values.get("size") or (length, 0.03, 0.03)
-    along, across, height = size  # type: ignore[misc]
+                         where=sources[0].location if sources else parent.where())
+        return Link(label, 0.1, 0.1, (0.1, 0.03, 0.03), (1e-5, 1e-4, 1e-4))
+    size = tuple(values.get("size") or (length, 0.03, 0.03))
+    return Link(label, float(length), float(mass), size, _moments(mass, size, values.get("inertia")))  # type: ignore[arg-type]
+
+
+def _link_values(r: Reader) -> dict[str, object]:
+    """The link keys present in ``r``'s mapping, each read (None where invalid)."""
+    out: dict[str, object] = {}
+    if r.has("name"):
+        out["name"] = r.string("name")
+    for key in ("length", "mass"):
+        if r.has(key):
+            out[key] = r.quantity(key, key, positive=True, maximum=100.0)
+    if r.has("size"):
+        out["size"] = r.quantity_list("size", "length", 3, positive=True, maximum=100.0)
+    if r.has("inertia"):
+        if isinstance(r.mapping["inertia"], Sequence):
+            out["inertia"] = r.quantity_list("inertia", "inertia", 3, positive=True)
+        else:
+            out["inertia"] = r.quantity("inertia", "inertia", positive=True)
+    return out
+
+
+def _moments(mass: float, size: tuple[float, float, float], inertia: object) -> tuple[float, float, float]:
+    """(Ixx, Iyy, Izz) kg m^2: the three given; a scalar as the two bending moments (Iyy = Izz) with Ixx
+    from the box; or, without ``inertia``, all three of the box as a uniform solid."""
+    along, across, height = size
     box = (
         mass * (across**2 + height**2) / 12,
         mass * (along**2 + height**2) / 12,
         mass * (along**2 + across**2) / 12,
     )
-    inertia = values.get("inertia")
     if inertia is None:
-        moments = box
-    elif isinstance(inertia, list):
-        moments = tuple(inertia)
-    else:
-        moments = (box[0], float(inertia), float(inertia))
-    return Link(str(values.get("name") or name), float(length), float(mass), tuple(size), moments)  # type: ignore[arg-type]
+        return box
+    if isinstance(inertia, list):
+        return tuple(inertia)  # type: ignore[return-value]
+    return (box[0], float(inertia), float(inertia))  # type: ignore[arg-type]
 
 
 def _servo(r: Reader, base: Servo | None) -> Servo | None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from dataclasses import replace
 
 from gaitc.errors import InputError, InputErrors, Location, did_you_mean
 from gaitc.source import Mapping, Sequence
@@ -51,12 +52,10 @@ class Reader:
             raise InputErrors(list(self.errors))
 
     def _missing(self, key: str, what: str) -> None:
-        self.error(f"missing required key {key!r} ({what})", where=self._key_location(key))
-
-    def _key_location(self, key: str) -> Location:
+        """A required key that is absent: reported at its mapping, under the key's own path."""
         loc = self.mapping.location
         path = f"{loc.key}.{key}" if loc.key else key
-        return Location(loc.file, loc.line, loc.column, path)
+        self.error(f"missing required key {key!r} ({what})", where=replace(loc, key=path))
 
     # -- accessors --------------------------------------------------------------------------------
     def quantity(

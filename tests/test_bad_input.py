@@ -112,3 +112,14 @@ def test_real_process_prints_no_traceback(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "gaitc", "compile", str(path)], capture_output=True, text=True)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and f"{path}:2:7" in proc.stderr
+
+
+@pytest.mark.parametrize("command", ["check", "simulate"])
+def test_window_is_read_and_refused_the_same_everywhere(command):
+    # the shared --window option: the same parse error, and a negative window refused by the same rule
+    # (simulate too, even with --no-estimate, where the estimator would not run to refuse it)
+    extra = ["--no-estimate"] if command == "simulate" else []
+    code, _, err = run_cli([command, "flapping", "--window", "fast", *extra])
+    assert code == 2 and "Invalid value for '--window': cannot read 'fast' as a time" in err
+    code, _, err = run_cli([command, "flapping", "--window", "-5ms", *extra])
+    assert code == 2 and "the torque window must be a duration >= 0 s, not -0.005" in err

@@ -174,3 +174,32 @@ def test_dynamixel1_sync_write_vector() -> None:
     assert [(e.channel, e.value) for e in vc.events] == [(1, 0), (2, 512), (3, 1023), (4, 256)]
     reply = vc.receive(H("FF FF 01 02 01 FB"), 0.0)  # ping ID 1 -> FF FF 01 02 00 FC
     assert reply == H("FF FF 01 02 00 FC")
+
+
+def test_lx16a_load_and_unload() -> None:
+    vc = VirtualController("lx16a")  # no profile: every ID present, all unloaded at first
+    vc.receive(H("55 55 01 04 1F 01 DA"), 0.0)  # load ID 1 (checksum by hand: ~(1+4+31+1) = 0xDA)
+    assert vc.torque[1] is True and vc.torque[2] is False
+    vc.receive(H("55 55 01 07 01 F4 01 E8 03 16"), 0.1)  # reference: ID 1 to 500 in 1000 ms
+    vc.receive(H("55 55 02 07 01 E8 03 F4 01 15"), 0.2)  # reference: ID 2 to 1000, not loaded
+    assert [(e.channel, e.value) for e in vc.events] == [(1, 500), (2, 1000)]
+    assert vc.goal_while_torque_off == 1
+    vc.receive(H("55 55 FE 04 1F 00 DE"), 0.3)  # broadcast unload: ~(254+4+31) & 0xFF = 0xDE
+    assert not any(vc.torque.values())
+    vc.receive(H("55 55 01 04 1F 02 D9"), 0.4)  # parameter 2 means nothing
+    assert vc.stats.rejected == 1 and not vc.torque[1]
+    assert vc.stats.commands["load_or_unload_write"] == 3
+
+
+def test_maestro_and_ssc32_pulses_off_are_not_targets(spatial) -> None:
+    vc = VirtualController("maestro", spatial)
+    vc.receive(H("84 00 00 00") + H("84 01 00 00"), 0.0)  # Set Target 0: pulses off (reference section 1)
+    assert vc.outputs_off == {0, 1} and vc.stats.targets == 0 and vc.stats.out_of_range == 0
+    vc.receive(H("84 00 70 2E"), 0.1)  # reference: ch0 = 6000, the channel pulses again
+    assert vc.outputs_off == {1} and vc.stats.targets == 1
+    assert vc.summary()["outputs_off"] == [1]
+    ssc = VirtualController("ssc32", spatial)
+    ssc.receive(b"#0P1500#1P1500T100\r", 0.0)
+    ssc.receive(b"#0P0#1P0\r", 0.2)
+    assert ssc.outputs_off == {0, 1} and ssc.stats.targets == 2 and ssc.stats.out_of_range == 0
+    assert ssc.stats.frames == 1  # a pulses-off line is no frame

@@ -300,3 +300,12 @@ def test_dxl1_checksum_error() -> None:
 def test_sync_write_length_mismatch() -> None:
     with pytest.raises(ValueError, match="whole number"):
         d.parse_sync_write(bytes.fromhex("74 00 04 00 01 00 08 00"), 2)
+
+
+def test_lx16a_load_or_unload_write_is_decoded() -> None:
+    # 55 55 ID 04 1F P CHK, CHK = ~(ID + 4 + 31 + P) & 0xFF: ID 3 unload 3+4+31 = 38 = 0x26 -> 0xD9
+    pkts = d.Lx16aFramer().feed(bytes.fromhex("55 55 03 04 1F 00 D9 55 55 03 04 1F 01 D8"))
+    assert [(p.data["id"], p.data["cmd"], p.data["load"]) for p in pkts] == [
+        (3, "load_or_unload_write", 0), (3, "load_or_unload_write", 1)]
+    bad = d.Lx16aFramer().feed(bytes.fromhex("55 55 03 04 1F 00 DA"))
+    assert bad[0].kind == "error" and bad[0].data["error"] == "checksum"

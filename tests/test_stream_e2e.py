@@ -313,6 +313,9 @@ def test_controller_unplugged_mid_stream(tmp_path: Path) -> None:
     write_sequence(seq, profile, 100, 3.0)
     emu = Emulator(tmp_path, "maestro", "chen2007-spatial", "--fault", "close-after 40")
     res = run_stream(str(seq), "--port", emu.port, "--protocol", "maestro", "--baud", "115200")
+    # the close fault ends the emulator by itself: wait for it, since a SIGTERM from stop() that lands
+    # after its handlers are restored (while the interpreter shuts down) would kill it
+    emu.proc.wait(timeout=20)
     summary = emu.stop()
     assert res.returncode == 3, res.stderr
     assert "Traceback" not in res.stderr

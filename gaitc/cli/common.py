@@ -117,12 +117,20 @@ def friction_option(func: Callable) -> Callable:
                              "else 0.3).")(func)
 
 
-def estimator_options(func: Callable) -> Callable:
-    """--friction-model and --window: how the torque estimator runs (the same for every command)."""
-    func = click.option("--window", type=Quantity("time"), default="20ms", show_default=True, metavar="S",
+def window_option(func: Callable) -> Callable:
+    """--window: the torque averaging window of the sustained peak (check, plot, simulate, ...)."""
+    return click.option("--window", type=Quantity("time"), default="20ms", show_default=True, metavar="S",
                         help="Averaging window of the sustained torque peak, the value compared with the "
                              "limit (0: unsmoothed).")(func)
+
+
+def friction_model_option(func: Callable) -> Callable:
     return click.option("--friction-model", type=click.Choice(["stick", "chapter"]), default="stick",
                         show_default=True,
                         help="stick: supports grip up to mu N, the body's travel follows; chapter: eq. 30 "
                              "at every support, the body sliding along its own curve.")(func)
+
+
+def estimator_options(func: Callable) -> Callable:
+    """--friction-model and --window: how the torque estimator runs (the same for every command)."""
+    return friction_model_option(window_option(func))

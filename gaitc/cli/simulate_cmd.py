@@ -16,6 +16,7 @@ from gaitc.cli.common import (
     profile_option,
     rate_option,
     set_option,
+    window_option,
 )
 
 
@@ -79,8 +80,7 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
               help="Time holding the first pose so the body comes to rest before the gait starts.")
 @click.option("--interpolation", type=click.Choice(["linear", "hold"]), default="linear", show_default=True,
               help="Servo targets between samples: linear, or held until the next frame (as a controller).")
-@click.option("--window", type=Quantity("time"), default="20ms", show_default=True,
-              help="Torque averaging window of the sustained peak (the estimator's).")
+@window_option
 @click.option("--tracking-tolerance", type=Quantity("angle"), default="10deg", show_default=True,
               help="Tracking error that counts as lost tracking when it lasts 0.1 s or more.")
 @click.option("--no-estimate", is_flag=True, help="Do not run the built-in estimator for the ratio column.")
@@ -104,6 +104,8 @@ def command(gait: str, profile: str | None, rate: float | None, duration: float 
     from gaitc.sim import require_mujoco
     from gaitc.sim.mjcf import Bar, SimSettings
 
+    if not window >= 0:  # the estimator's rule, also when --no-estimate leaves it out
+        raise InputError(f"the torque window must be a duration >= 0 s, not {window!r}")
     if export_only and not export:
         raise InputError("--export-only needs --export-mjcf FILE")
     if distances and len(distances) not in (1, len(heights)):

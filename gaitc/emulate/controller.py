@@ -6,7 +6,10 @@ pseudo-terminal loop needs. It records every target it accepts as (time, channel
 protocol's own unit (Maestro: quarter-microseconds; Mini SSC: 0..254; SSC-32: microseconds;
 Dynamixel and LX-16A: position ticks), checks each against the range the profile allows on that
 channel, counts checksum errors and malformed or rejected packets, and replies where the real device
-replies. It can be told to misbehave (``Fault``) so that the host side's failure handling is tested.
+replies. A Maestro target of 0 and an SSC-32 pulse width of 0 are "pulses off" on that channel, not
+targets: they are kept in ``outputs_off`` (a later target switches the channel back on). Bus servos keep
+their torque state (Dynamixel Torque Enable, LX-16A LOAD_OR_UNLOAD_WRITE) in ``torque``.
+It can be told to misbehave (``Fault``) so that the host side's failure handling is tested.
 
 The unit ranges are worked out here from the profile's servo table (its own arithmetic, not the
 encoders'): R/C pulse widths at the two ends of ``range`` (x4 for quarter-microseconds); bus ticks
@@ -181,6 +184,7 @@ class VirtualController:
         self.errors: list[dict] = []  # first few malformed / checksum / rejected packets
         self.current: dict[int, int] = {}  # channel -> last target
         self.torque: dict[int, bool] = {}
+        self.outputs_off: set[int] = set()  # R/C channels told to stop pulsing (target / pulse width 0)
         self.goal_while_torque_off = 0
         self.closed = False  # a close fault fired
         self.stalled = False  # a stall fault fired
@@ -291,6 +295,7 @@ class VirtualController:
                     else f"outside joint {lim.joint}'s range",
                 })
         self.stats.targets += 1
+        self.outputs_off.discard(channel)
         self.events.append(Event(t, channel, value, self.stats.frames))
         self.current[channel] = value
         return inside
@@ -330,7 +335,10 @@ class VirtualController:
                 self._maestro_errors |= MAESTRO_ERR_PROTOCOL
                 self._reject(t, pkt, f"channel {data['channel']} on a {self.n_channels}-channel Maestro")
                 return b""
-            self._single(t, data["channel"], data["target_qus"])
+            if data["target_qus"] == 0:  # 0 = stop sending pulses (the servo goes limp)
+                self.outputs_off.add(data["channel"])
+            else:
+                self._single(t, data["channel"], data["target_qus"])
         elif cmd == "set_multiple_targets":
             first, values = data["first_channel"], data["targets_qus"]
             if self.n_channels < 12:
@@ -342,7 +350,10 @@ class VirtualController:
                 self._reject(t, pkt, f"channels {first}..{first + len(values) - 1} on a "
                              f"{self.n_channels}-channel Maestro")
                 return b""
-            self._group(t, [(first + k, v) for k, v in enumerate(values)])
+            self.outputs_off.update(first + k for k, v in enumerate(values) if v == 0)
+            targets = [(first + k, v) for k, v in enumerate(values) if v != 0]
+            if targets:
+                self._group(t, targets)
         elif cmd == "mini_ssc":
             ch = data["channel"]
             if 0 <= ch < self.n_channels:
@@ -385,8 +396,12 @@ class VirtualController:
             if bad:
                 self._reject(t, pkt, f"channel {bad[0][0]} on a 32-channel SSC-32")
                 return b""
-            self._group(t, [(ch, pw) for ch, pw, _ in data["moves"]])
-            self._moving_until = t + (data["time_ms"] or 0) / 1000.0
+            # P0 stops the channel's pulses (Lynxmotion support; not in the user guide)
+            self.outputs_off.update(ch for ch, pw, _ in data["moves"] if pw == 0)
+            targets = [(ch, pw) for ch, pw, _ in data["moves"] if pw != 0]
+            if targets:
+                self._group(t, targets)
+                self._moving_until = t + (data["time_ms"] or 0) / 1000.0
         elif cmd == "query_movement":
             return b"+" if t < self._moving_until else b"."
         elif cmd == "query_pulse":
@@ -520,10 +535,18 @@ class VirtualController:
         if ident != d.DXL_BROADCAST and ident not in self.torque:
             self.stats.ignored += 1
             return b""
+        targets = [ident] if ident != d.DXL_BROADCAST else list(self.torque)
         if data["cmd"] == "move_time_write" and "position" in data:
-            targets = [ident] if ident != d.DXL_BROADCAST else list(self.torque)
             for i in targets:
+                if not self.torque.get(i):
+                    self.goal_while_torque_off += 1
                 self._single(t, i, data["position"])
+        elif data["cmd"] == "load_or_unload_write":
+            if data.get("load") not in (0, 1):
+                self._reject(t, pkt, f"LOAD_OR_UNLOAD_WRITE needs one parameter 0 or 1, got {data['params'].hex()}")
+                return b""
+            for i in targets:
+                self.torque[i] = bool(data["load"])
         elif data["cmd"] == "pos_read" and ident != d.DXL_BROADCAST:
             pos = self.current.get(ident, 500)
             body = bytes([ident, 5, 28, pos & 0xFF, (pos >> 8) & 0xFF])
@@ -563,4 +586,6 @@ class VirtualController:
         if self.protocol.startswith("dynamixel") or self.protocol == "lx16a":
             out["torque"] = {str(k): v for k, v in sorted(self.torque.items()) if k in (self.channels or [])}
             out["goal_while_torque_off"] = self.goal_while_torque_off
+        elif self.protocol in ("maestro", "pololu", "ssc32"):
+            out["outputs_off"] = sorted(self.outputs_off)
         return out

@@ -648,7 +648,8 @@ class Dxl1Framer(_HeaderLenFramer):
 # Hiwonder / LewanSoul LX-16A
 
 LX16A_COMMANDS = {1: "move_time_write", 2: "move_time_read", 7: "move_time_wait_write", 11: "move_start",
-                  12: "move_stop", 28: "pos_read", 36: "led_error_read"}
+                  12: "move_stop", 28: "pos_read", 31: "load_or_unload_write", 32: "load_or_unload_read",
+                  36: "led_error_read"}
 
 
 class Lx16aFramer(_HeaderLenFramer):
@@ -667,4 +668,6 @@ class Lx16aFramer(_HeaderLenFramer):
             fields.update(position=params[0] | params[1] << 8, time_ms=params[2] | params[3] << 8)
         elif cmd == 28 and len(params) == 2:
             fields.update(position=int.from_bytes(params, "little", signed=True))
+        elif cmd == 31 and len(params) == 1:  # 0 = unload (motor off), 1 = load
+            fields.update(load=params[0])
         return Packet("command", fields, raw)

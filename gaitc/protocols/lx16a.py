@@ -4,6 +4,10 @@
 #   MOVE_TIME_WRITE (1): pos_lo pos_hi t_lo t_hi    pos 0-1000 over 0-240 deg (500 = centre), t 0-30000 ms
 #   MOVE_TIME_WAIT_WRITE (7) then MOVE_START (11) to broadcast FE: a synchronised start
 #   POS_READ (28) -> 55 55 id 05 1C lo hi chk (signed position);  half-duplex TTL 115200 8N1
+#   LOAD_OR_UNLOAD_WRITE (31): one parameter, 0 = unload (motor off, no torque), 1 = load; no reply.
+#     Not in shared/reference; from maximkulkin/lewansoul-lx16a, lewansoul-lx16a/lewansoul_lx16a.py
+#     (SERVO_LOAD_OR_UNLOAD_WRITE = 31; motor_on sends 1, motor_off 0) and ethanlipson/PyLX-16A,
+#     lx16a.py (loadOrUnloadWrite: 55 55 id 04 1F power chk, 0 power down, 1 power on).
 """LX-16A packets and replies. Writes are not acknowledged."""
 
 from __future__ import annotations
@@ -60,8 +64,11 @@ def move_start(servo_id: int = BROADCAST_ID) -> bytes:
 
 
 def load_or_unload(servo_id: int, load: bool) -> bytes:
-    """Motor power on (``load``) or off: the LX-16A's torque enable."""
-    return packet(servo_id, LOAD_OR_UNLOAD_WRITE, bytes((int(load),)))
+    """LOAD_OR_UNLOAD_WRITE: motor power on (``load``) or off, the LX-16A's torque enable.
+
+    ``55 55 id 04 1F 01|00 chk``; ID 1 unload is ``55 55 01 04 1F 00 DB``.
+    """
+    return packet(servo_id, LOAD_OR_UNLOAD_WRITE, bytes((int(bool(load)),)))
 
 
 def pos_read(servo_id: int) -> bytes:

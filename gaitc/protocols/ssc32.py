@@ -5,6 +5,11 @@
 #   ch 0-31, pw 500-2500 us (1500 = centre), speed us/s, time ms (<= 65535; the guide's field text
 #   says microseconds but its example T2500 is 2.5 s)
 #   query  := "Q" CR -> "." done | "+" moving;  "QP" ch CR -> one binary byte = pw / 10
+#   off    := ("#" ch "P0")+ CR                  pulse width 0: the channel stops pulsing (servo limp).
+#     Not in the user guide: Lynxmotion/RobotShop support's answer in "Servo release with SSC-32U"
+#     (community.robotshop.com/forum/t/servo-release-with-ssc-32u: "#5P0" cancels the channel's
+#     movement and stops its signal), and Lynxmotion's Phoenix code, KurtE/Arduino_Phoenix_Parts,
+#     Phoenix_Driver_SSC32/Phoenix_Driver_SSC32.h, FreeServos() sends "#<n>P0" for all 32 channels.
 """SSC-32 command lines and queries. No checksum and no acknowledgement."""
 
 from __future__ import annotations
@@ -42,6 +47,16 @@ def group_move(moves: Sequence[tuple[int, int, int | None]], time_ms: int | None
             raise ValueError(f"SSC-32 group time {time_ms} ms must be 0-{MAX_TIME_MS}")
         line += f"T{time_ms}".encode("ascii")
     return line + CR
+
+
+def pulses_off(channels: Sequence[int]) -> bytes:
+    """``#<ch>P0...<CR>``: stop the pulses on ``channels``, so their servos go limp."""
+    if not channels:
+        raise ValueError("SSC-32 pulses off needs at least one channel")
+    for ch in channels:
+        if not 0 <= ch <= MAX_CHANNEL:
+            raise ValueError(f"SSC-32 channel {ch} must be 0-{MAX_CHANNEL}")
+    return b"".join(f"#{ch}P0".encode("ascii") for ch in channels) + CR
 
 
 def query_movement() -> bytes:

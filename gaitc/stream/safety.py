@@ -10,8 +10,11 @@
 - Stop (Ctrl-C, a write timeout, a controller error): ``hold`` sends the last pose again, so the
   controller is left holding it; ``home`` moves slowly home. A vanished port gets nothing: there is
   no line left to send on.
-- Bus servos: torque enabled on every ID before the first frame; left on or switched off after,
-  per ``controller.torque_after``.
+- Torque, per ``controller.torque_after``: ``on`` leaves every servo holding its last pose; ``off``
+  lets go after the last frame (and after a stop state): bus servos get torque off (Dynamixel Torque
+  Enable 0, LX-16A unload), a Maestro a target of 0 on every channel (its "pulses off"), an SSC-32
+  ``#<ch>P0`` (pulses off, see ``gaitc.protocols.ssc32``). A Mini SSC II has no way to stop its
+  pulses: it keeps holding. Bus servos also get torque on (load) before the first frame.
 
 Every pose here lies on the straight segment between two poses inside the servo ranges, so it is
 inside them too (calibration is affine per joint).
@@ -26,7 +29,9 @@ import numpy as np
 from gaitc.model import Profile
 
 SPEED_FRACTION = 0.5  # "slowly": half of each servo's max_speed at the peak of the move
-BUS_PROTOCOLS = ("dynamixel2", "dynamixel1")
+BUS_PROTOCOLS = ("dynamixel2", "dynamixel1")  # bus servos that answer every write with a status packet
+TORQUE_ON_PROTOCOLS = (*BUS_PROTOCOLS, "lx16a")  # torque switched on before the first frame
+TORQUE_OFF_PROTOCOLS = (*TORQUE_ON_PROTOCOLS, "maestro", "pololu", "ssc32")  # honour torque_after: off
 
 
 def home_pose(profile: Profile) -> np.ndarray:
@@ -81,13 +86,29 @@ def stop_frames(last: np.ndarray, profile: Profile, rate: float) -> np.ndarray:
 
 
 def torque_packets(profile: Profile, on: bool) -> list[bytes]:
-    """One Torque Enable write per bus ID (each answered by a status packet); [] for R/C controllers."""
-    from gaitc.protocols import dynamixel as dxl
+    """The packets that switch every joint's servo on (before streaming) or off (``torque_after: off``).
 
-    protocol = profile.controller.protocol
+    Dynamixel: one Torque Enable write per ID (each answered by a status packet); LX-16A: one
+    LOAD_OR_UNLOAD_WRITE per ID (no reply). Off only: Maestro Set Target 0 per channel (compact, or
+    Pololu with the profile's device number; CRC-7 if the profile sets ``crc``); SSC-32 one
+    ``#<ch>P0...`` line. [] where there is nothing to send (R/C controllers when ``on``, Mini SSC).
+    """
+    from gaitc.protocols import dynamixel as dxl
+    from gaitc.protocols import lx16a, maestro, ssc32
+
+    ctrl = profile.controller
     ids = [j.channel for j in profile.joints]
-    if protocol == "dynamixel2":
+    if ctrl.protocol == "dynamixel2":
         return [dxl.torque_enable2(i, on) for i in ids]
-    if protocol == "dynamixel1":
+    if ctrl.protocol == "dynamixel1":
         return [dxl.torque_enable1(i, on) for i in ids]
+    if ctrl.protocol == "lx16a":
+        return [lx16a.load_or_unload(i, on) for i in ids]
+    if on:
+        return []
+    if ctrl.protocol in ("maestro", "pololu"):
+        device = ctrl.device if ctrl.protocol == "pololu" else None
+        return [maestro.set_target(ch, 0, device=device, crc=ctrl.crc) for ch in sorted(ids)]
+    if ctrl.protocol == "ssc32":
+        return [ssc32.pulses_off(ids)]
     return []

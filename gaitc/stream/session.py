@@ -230,10 +230,11 @@ def read_start_pose(transport: object, profile: Profile) -> np.ndarray | None:
 
 
 def set_torque(transport: object, profile: Profile, on: bool, verify: bool) -> None:
-    """Torque Enable on every bus ID; with ``verify`` each status packet must come back clean."""
+    """Torque on or off on every servo (``safety.torque_packets``); with ``verify`` each Dynamixel
+    status packet must come back clean (the other protocols never answer these writes)."""
     protocol = profile.controller.protocol
     for packet in safety.torque_packets(profile, on):
-        if not verify:
+        if not verify or protocol not in safety.BUS_PROTOCOLS:
             transport.write(packet)  # type: ignore[attr-defined]
             continue
         status = bus_exchange(transport, packet, protocol)
@@ -288,6 +289,11 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
     try:
         if protocol in safety.BUS_PROTOCOLS and not dry_run:
             plan = _start_bus(plan, transport, verify, progress)
+        elif protocol in safety.TORQUE_ON_PROTOCOLS and not dry_run:
+            set_torque(transport, profile, True, False)  # LX-16A: load every servo before its first move
+        if profile.controller.torque_after == "off" and protocol not in safety.TORQUE_OFF_PROTOCOLS:
+            progress.note(f"torque_after: off has no effect on {protocol}: it cannot stop its pulses, "
+                          "so the servos keep holding the last pose")
         with progress, _no_gc():
             scheduler.run(plan.frames, send, idle=idle, after=after, stop=stop)
         if verifier is not None:  # a last look: an error in the final frames must not go unseen
@@ -303,7 +309,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
             stop_sent, note = _send_stop_state(plan, transport, last_sent[0], clock, outcome)
             message += note
     if outcome != "vanished" and not dry_run and profile.controller.torque_after == "off" \
-            and protocol in safety.BUS_PROTOCOLS:
+            and protocol in safety.TORQUE_OFF_PROTOCOLS:
         try:
             set_torque(transport, profile, False, False)
         except HardwareError as exc:
@@ -399,7 +405,7 @@ def _summary(plan: Plan, transport: object, stats: dict, outcome: str, message: 
         "clamped_samples": plan.clamped,
         "start_from": plan.start_from,
         "end": ctrl.end,
-        "torque_after": ctrl.torque_after if ctrl.protocol in safety.BUS_PROTOCOLS else None,
+        "torque_after": ctrl.torque_after if ctrl.protocol in safety.TORQUE_OFF_PROTOCOLS else None,
         "segments": [[name, first, end] for name, first, end in plan.segments],
         "approach_frames": plan.count("approach"),
         "gait_frames": plan.count("gait"),
