@@ -377,7 +377,8 @@ def _chain_partner(frames: Frames) -> np.ndarray | None:
 
 
 def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
-    """The estimate of a body bent in its vertical plane (the chapter's case), in 2-D arrays."""
+    """The estimate of a body bent in its vertical plane (the chapter's case), in 2-D arrays laid
+    out links (or points, joints, supports) first, time last: every operation runs along long rows."""
     frames = robot.frames
     T, N = frames.samples, frames.links
     dt = robot.dt
@@ -386,91 +387,92 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     body = PlanarBody(frames)
     rest = rest_planar(body, env.slope)
     rock = settle_planar(body, rest, np.array([gX, gZ]), robot.inertia[:, 1], dt, env.slope)
-    cog = frames.cog
-    gx, gz = cog[:, 0, None], cog[:, 2, None]
-    m = frames.masses[None, :]
-    owner, partner = None, _chain_partner(frames)
-
-    def in_rest(gamma: np.ndarray, h: np.ndarray):
-        c, s = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
-
-        def to_rest(x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            dx, dz = x - gx, z - gz
-            return dx * c + dz * s, -dx * s + dz * c + h[:, None]
-
-        com_x, com_z = to_rest(frames.com[..., 0], frames.com[..., 2])
-        jx, jz = to_rest(frames.p[:, 1:-1, 0], frames.p[:, 1:-1, 2])
-        pts = body.points(gamma)
-        X, Z = to_rest(pts.x, pts.z)
-        return to_rest, com_x, com_z, jx, jz, pts, X, Z
-
     gamma, h = rock.gamma, rock.height
-    to_rest, com_x, com_z, jx, jz, pts, X, Z = in_rest(gamma, h)
-    owner = pts.owner
+    c, s = np.cos(gamma), np.sin(gamma)
+    gx, gz = body.gx, body.gz
+
+    def to_rest(x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n, T) body-frame coordinates to the rest frame (origin at the CoG's foot)."""
+        dx, dz = x - gx, z - gz
+        return dx * c + dz * s, -dx * s + dz * c + h
+
+    def first(a: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(a.T)
+
+    com_x, com_z = to_rest(first(body.cx), first(body.cz))  # (N, T)
+    jx, jz = to_rest(first(body.px[:, 1:-1]), first(body.pz[:, 1:-1]))  # (J, T)
+    pts = body.points(gamma)
+    ident = first(pts.ident) if pts.ident is not None else np.broadcast_to(np.arange(N + 1)[:, None], (N + 1, T))
+    at = ident * T + np.arange(T)
+    X, Z = to_rest(np.take(body.cornerT_x, at), np.take(body.cornerT_z, at))  # (P, T)
+    owner, partner = pts.owner, _chain_partner(frames)
     stiffness = robot.k0 * pts.share
-    phi = frames.pitch + gamma[:, None]  # world pitch of every link (the travel does not turn it)
-    Y = np.zeros_like(X)
+    phi = first(frames.pitch) + gamma  # (N, T) world pitch of every link (the travel does not turn it)
 
     events = kinks(rock.boundary, robot.spread)
-    raw = second_derivative(np.concatenate([com_x, com_z, phi], axis=1), dt)  # a_x, a_z, alpha
-    rx, rz = com_x, com_z - h[:, None]  # link centres relative to the CoG
-    ox, oz = jx, jz - h[:, None]
-    chain_ay = pitch_joint[None, :] * np.ones((T, 1))
+    raw = _second_difference(np.concatenate([com_x, com_z, phi]), dt)  # (3N, T): a_x, a_z, alpha
+    rx, rz = com_x, com_z - h  # link centres relative to the CoG
+    ox, oz = jx, jz - h
+    m = frames.masses[:, None]
+    Iy = robot.inertia[:, 1, None]
+    ay = pitch_joint.astype(float)
 
     def normals(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray, before=None):
         fx, fz = m * (a_x - gX), m * (a_z - gZ)
-        mom = rz * fx - rx * fz + robot.inertia[None, :, 1] * alpha
+        mom = rz * fx - rx * fz + Iy * alpha
         tau0 = planar_sweep(fx, fz, mom, ox, oz, pitch_joint)
-        Fx, Fz, dL = fx.sum(axis=1), fz.sum(axis=1), mom.sum(axis=1)
-        chain = Chain(jx, np.zeros_like(jx), np.zeros_like(jx), chain_ay, robot.compliance, tau0)
+        Fx, Fz, dL = fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0)
+        chain = Chain(jx, None, None, ay, robot.compliance, tau0)
         split = split_planar(X, Z, owner, stiffness, Fz, -h * Fx - dL, chain, N, robot.reach,
-                             None if before is None else before.active, like=before)
+                             None if before is None else before.active, like=before, points_first=True)
         return split, (fx, fz, mom, Fx, Fz, dL)
 
+    def friction(split, Fx: np.ndarray, V: np.ndarray | None) -> tuple[_LineSupports, fr.LineFriction]:
+        sup = _line_supports(split.normal, X)
+        u = _line_point_velocity(body, ident, sup, gamma, dt)
+        if model == "stick":
+            return sup, fr.stick_line(sup.normal, u, Fx, env.friction)
+        return sup, fr.chapter_line(sup.normal, u, V, Fx, env.friction)
+
     # pass A: the smooth part of the rest motion, its normal forces and the travel they allow
-    smooth = impulse(raw, events, None)
-    split, (_, _, _, Fx, Fz, _) = normals(smooth[:, :N], smooth[:, N:2 * N], smooth[:, 2 * N:], None)
-    sup = _supports(split.normal, X, Y)
-    ident = pts.ident if pts.ident is not None else np.broadcast_to(np.arange(X.shape[1]), X.shape)
-    u = _planar_point_velocity(body, ident, sup, gamma, dt)
-    need = np.stack([Fx, np.zeros(T), np.zeros(T)], axis=1)
-    twist = _planar_along_curve(frames, phi, com_x, com_z, dt) if model == "chapter" else None
-    first = _friction(model, sup, u, need, env.friction, True, twist)
-    V = first.twist[:, :1]
+    smooth = impulse(raw.T, events, None).T
+    split, (_, _, _, Fx, Fz, _) = normals(smooth[:N], smooth[N:2 * N], smooth[2 * N:])
+    along = _planar_along_curve(frames, phi, com_x, com_z, dt) if model == "chapter" else None
+    _, sol = friction(split, Fx, along)
+    V = sol.V
     if model == "stick":  # the friction the supports can give bounds how fast the body's speed changes
-        V = grip_limited(V, env.friction * np.maximum(Fz, 0.0) / robot.mass, dt)
-    travel = _cumtrapz(V[:, 0], dt)
+        V = grip_limited(V[:, None], env.friction * np.maximum(Fz, 0.0) / robot.mass, dt)[:, 0]
+    travel = _cumtrapz(V, dt)
     # the kinks' impulses: on the new supports, at once (an impact) or over a hand-over
     pairs = np.stack([rock.a, rock.b], axis=1)
-    windows = _windows(events, pairs, ident, split.normal, robot)
-    full = impulse(raw, events, windows)
-    ax = full[:, :N] + impulse(second_derivative(travel[:, None], dt), events, windows)
-    az, alpha = full[:, N:2 * N], full[:, 2 * N:]
+    windows = _windows(events, pairs, ident, split.normal, robot, points_first=True)
+    full = impulse(raw.T, events, windows).T
+    ax = full[:N] + impulse(second_derivative(travel[:, None], dt), events, windows)[:, 0]
+    az, alpha = full[N:2 * N], full[2 * N:]
     # pass B: the whole motion, warm-started
     split, (fx, fz, mom, Fx, Fz, dL) = normals(ax, az, alpha, split)
-    sup = _supports(split.normal, X, Y)
-    u = _planar_point_velocity(body, ident, sup, gamma, dt)
-    need = np.stack([Fx, np.zeros(T), np.zeros(T)], axis=1)
-    sol = _friction(model, sup, u, need, env.friction, True, twist)
+    sup, sol = friction(split, Fx, along)
 
     # the floor's forces on the links (rest frame = floor frame here), moments about the CoG
-    Fpt = _scatter(sol.force[..., 0], sup, X.shape)
+    Fpt = np.zeros_like(X)
+    k, t = np.nonzero(sup.valid)
+    Fpt[sup.index[k, t], t] = sol.force[k, t]
     Npt = split.normal
-    ext_x = _to_links(Fpt, owner, partner, N)
-    ext_z = _to_links(Npt, owner, partner, N)
-    ext_m = _to_links(-h[:, None] * Fpt - X * Npt, owner, partner, N)
+    ext_x = _line_to_links(Fpt, owner, partner, N)
+    ext_z = _line_to_links(Npt, owner, partner, N)
+    ext_m = _line_to_links(-h * Fpt - X * Npt, owner, partner, N)
     pull = np.zeros((T, 3))
-    head_x, head_z = to_rest(frames.p[:, 0, 0, None], frames.p[:, 0, 2, None])
+    head_x, head_z = to_rest(body.px[:, 0], body.pz[:, 0])
     if model == "chapter":
-        px = Fx - ext_x.sum(axis=1)
-        couple = dL - ext_m.sum(axis=1) - ((head_z[:, 0] - h) * px)
-        ext_x[:, 0] += px
-        ext_m[:, 0] += (head_z[:, 0] - h) * px + couple
+        px = Fx - ext_x.sum(axis=0)
+        couple = dL - ext_m.sum(axis=0) - ((head_z - h) * px)
+        ext_x[0] += px
+        ext_m[0] += (head_z - h) * px + couple
         pull[:, 0] = px
     res = np.zeros((T, 6))
-    res[:, 0] = Fx - ext_x.sum(axis=1)
-    res[:, 2] = Fz - ext_z.sum(axis=1)
-    res[:, 4] = dL - ext_m.sum(axis=1)
+    res[:, 0] = Fx - ext_x.sum(axis=0)
+    res[:, 2] = Fz - ext_z.sum(axis=0)
+    res[:, 4] = dL - ext_m.sum(axis=0)
     fxe, fze = fx - ext_x, fz - ext_z
     mome = mom - ext_m
     head = planar_sweep(fxe, fze, mome, ox, oz, pitch_joint, "head")
@@ -479,27 +481,93 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     # the CoG in the floor frame: over the rest frame's origin, moved along X by the travel
     cog_world = np.zeros((T, 3))
     cog_world[:, 0], cog_world[:, 2] = travel, h
+    friction_out = fr.FrictionSolution(None, None, sol.required, sol.short, sol.slip)
 
     def deferred() -> tuple[np.ndarray, np.ndarray, Frames]:
         # world poses (floor frame): the rest pose moved along X by the travel
-        world = pitch_frames(phi, frames.lengths, frames.masses, frames.sizes, frames.axes,
-                             np.stack([head_x[:, 0] + travel, head_z[:, 0]], axis=1))
+        world = pitch_frames(np.ascontiguousarray(phi.T), frames.lengths, frames.masses, frames.sizes,
+                             frames.axes, np.stack([head_x + travel, head_z], axis=1))
         link_force = np.zeros((T, N, 3))
-        link_force[..., 0], link_force[..., 2] = ext_x, ext_z
+        link_force[..., 0], link_force[..., 2] = ext_x.T, ext_z.T
         link_moment = np.zeros((T, N, 3))
         # about the floor-frame origin: the moment about the CoG plus cog x force (y components)
-        link_moment[..., 1] = ext_m + h[:, None] * ext_x - travel[:, None] * ext_z
+        link_moment[..., 1] = (ext_m + h * ext_x - travel * ext_z).T
         return link_force, link_moment, world
 
-    return _Outcome(0.5 * (head + tail), tail, cog_world, sol, pull, res, ext_z, deferred)
+    return _Outcome(first(0.5 * (head + tail)), first(tail), cog_world, friction_out, pull, res, first(ext_z),
+                    deferred)
+
+
+def _second_difference(x: np.ndarray, dt: float) -> np.ndarray:
+    """d2/dt2 along the last axis (time): ``newton_euler.second_derivative`` for rows of samples."""
+    out = np.zeros_like(x)
+    if x.shape[-1] >= 3:
+        out[..., 1:-1] = (x[..., 2:] - 2 * x[..., 1:-1] + x[..., :-2]) / dt**2
+        out[..., 0], out[..., -1] = out[..., 1], out[..., -2]
+    return out
+
+
+@dataclass(frozen=True)
+class _LineSupports:
+    """Loaded points of a planar body as dense per-instant lists, supports first (K, T)."""
+
+    index: np.ndarray  # into the P candidate points
+    valid: np.ndarray
+    X: np.ndarray  # m, rest frame
+    normal: np.ndarray  # N (0 on padding)
+
+
+def _line_supports(N: np.ndarray, X: np.ndarray) -> _LineSupports:
+    """The loaded points of the normal forces N (P, T) at X (P, T)."""
+    from gaitc.dynamics.normals import _pack_cols
+
+    index, valid = _pack_cols(N > 0)
+    at = index * N.shape[1] + np.arange(N.shape[1])
+    return _LineSupports(index, valid, np.take(X, at) * valid, np.take(N, at) * valid)
+
+
+def _line_to_links(values: np.ndarray, owner: np.ndarray, partner: np.ndarray | None, N: int) -> np.ndarray:
+    """(N, T) sums of per-point values (P, T) onto the links: a box's two corners, or a chain
+    point's half to each of its two links."""
+    if partner is None:
+        if values.shape[0] == 2 * N:
+            return values[0::2] + values[1::2]
+        out = np.zeros((N, values.shape[1]))
+        np.add.at(out, owner, values)
+        return out
+    own, par, frac = _owner_split(owner, partner)
+    out = np.zeros((N, values.shape[1]))
+    np.add.at(out, own, values * frac[:, None])
+    np.add.at(out, par, values * (1.0 - frac)[:, None])
+    return out
+
+
+def _line_point_velocity(body: PlanarBody, ident: np.ndarray, sup: _LineSupports, gamma: np.ndarray,
+                         dt: float) -> np.ndarray:
+    """(K, T) m/s: rest-frame velocity along X of each support's material point (central
+    differences of the same corner; one-sided at the ends)."""
+    K, T = sup.index.shape
+    if T < 2:
+        return np.zeros((K, T))
+    t = np.arange(T)
+    ids = np.take(ident, sup.index * T + t)
+    ahead, behind = np.minimum(t + 1, T - 1), np.maximum(t - 1, 0)
+
+    def along(rows: np.ndarray) -> np.ndarray:
+        x, z = body.point(ids, np.broadcast_to(rows, ids.shape))
+        g = gamma[rows]
+        return (x - body.gx[rows]) * np.cos(g) + (z - body.gz[rows]) * np.sin(g)
+
+    return (along(ahead) - along(behind)) / ((ahead - behind) * dt) * sup.valid
 
 
 def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndarray, normal: np.ndarray,
-             robot: _Robot) -> list[list[tuple[int, int, float]]]:
+             robot: _Robot, points_first: bool = False) -> list[list[tuple[int, int, float]]]:
     """Where each kink's impulse goes (sample windows, see ``newton_euler.impulse``).
 
     supports: (T, S) material identities of the body's supports at every sample (-1: none); ident (T, P) of
-    the candidate points whose smooth normal forces are ``normal`` (T, P). The points the body
+    the candidate points whose smooth normal forces are ``normal`` (T, P) ((P, T) each when
+    ``points_first``). The points the body
     comes to rest on at a kink that were not supports before either land (an impact: the impulse
     from the kink on, over the impact time) or had been taking load through the body's compliance
     (a hand-over: the impulse over the time they were loaded). A hand-over shorter than the body's
@@ -509,18 +577,20 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     impact = robot.handover
     look = 8 * impact  # how far back a hand-over is looked for
     held_all = None
-    P = ident.shape[1]
-    boxed = 2 * robot.frames.links == P and bool(np.all(ident // 4 == np.arange(P)[None, :] // 2))
+    if not points_first:
+        ident, normal = ident.T, normal.T
+    P = ident.shape[0]
+    boxed = 2 * robot.frames.links == P and bool(np.all(ident // 4 == np.arange(P)[:, None] // 2))
     for k1, k2 in events:
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
         start = None
         lo = max(0, k1 - look)
         if new and held_all is None:
-            held_all = normal > 1e-3 * normal.sum(axis=1, keepdims=True)
+            held_all = normal > 1e-3 * normal.sum(axis=0)
         for p in new:
-            # the columns point p can be in: its link's two corners, or its own chain point
-            cols = [2 * (p // 4), 2 * (p // 4) + 1] if boxed else slice(None)
-            loaded = ((ident[lo:k1, cols] == p) & held_all[lo:k1, cols]).any(axis=1)
+            # the points p can be: its link's two corners, or its own chain point
+            rows = [2 * (p // 4), 2 * (p // 4) + 1] if boxed else slice(None)
+            loaded = ((ident[rows, lo:k1] == p) & held_all[rows, lo:k1]).any(axis=0)
             if not loaded[-1]:
                 continue
             off = np.flatnonzero(~loaded)
@@ -537,41 +607,22 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     return out
 
 
-def _planar_point_velocity(body: PlanarBody, ident: np.ndarray, sup: _Supports, gamma: np.ndarray,
-                           dt: float) -> np.ndarray:
-    """(T, K, 2) m/s: rest-frame velocity along X of each support's material point (central
-    differences of the same corner; one-sided at the ends)."""
-    T, K = sup.index.shape
-    out = np.zeros((T, K, 2))
-    if T < 2:
-        return out
-    t = np.arange(T)
-    ids = np.take_along_axis(ident, sup.index, axis=1)
-    ahead, behind = np.minimum(t + 1, T - 1), np.maximum(t - 1, 0)
-
-    def along(rows: np.ndarray) -> np.ndarray:
-        x, z = body.point(ids, np.broadcast_to(rows[:, None], ids.shape))
-        g = gamma[rows][:, None]
-        return (x - body.gx[rows, None]) * np.cos(g) + (z - body.gz[rows, None]) * np.sin(g)
-
-    span = ((ahead - behind) * dt)[:, None]
-    out[..., 0] = (along(ahead) - along(behind)) / span * sup.valid
-    return out
-
-
 def _planar_along_curve(frames: Frames, phi: np.ndarray, com_x: np.ndarray, com_z: np.ndarray,
                         dt: float) -> np.ndarray:
-    """(T, 3) the travel that makes every link move along its own axis (mass-weighted least
-    squares; the chapter model's assumption), in the plane: only Vx. With a_k the link's axis
-    (cos phi, -sin phi) and P_k = I - a a^T: V minimises sum_k m_k |P_k (v_k + V e_x)|^2."""
-    m = frames.masses[None, :]
+    """(T,) m/s the travel that makes every link move along its own axis (mass-weighted least
+    squares; the chapter model's assumption), in the plane: only Vx. phi, com_x, com_z: (N, T).
+    With a_k the link's axis (cos phi, -sin phi) and P_k = I - a a^T: V minimises
+    sum_k m_k |P_k (v_k + V e_x)|^2."""
+    m = frames.masses[:, None]
     axx, axz = np.cos(phi), -np.sin(phi)
-    vx, vz = derivative(com_x, dt), derivative(com_z, dt)
-    num = (m * (vx - axx * (axx * vx + axz * vz))).sum(axis=1)
-    den = np.maximum((m * axz * axz).sum(axis=1), 1e-300)
-    twist = np.zeros((phi.shape[0], 3))
-    twist[:, 0] = -num / den
-    return twist
+    if phi.shape[1] < 2:
+        return np.zeros(phi.shape[1])
+    order = 2 if phi.shape[1] >= 3 else 1
+    vx = np.gradient(com_x, dt, axis=1, edge_order=order)
+    vz = np.gradient(com_z, dt, axis=1, edge_order=order)
+    num = (m * (vx - axx * (axx * vx + axz * vz))).sum(axis=0)
+    den = np.maximum((m * axz * axz).sum(axis=0), 1e-300)
+    return -num / den
 
 
 @dataclass(frozen=True)

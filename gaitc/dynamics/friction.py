@@ -124,7 +124,7 @@ def stick(N: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, need: np.n
     if mu == 0 or not np.any(w > 0):
         return FrictionSolution(np.zeros((*N.shape, 2)), theta, required, short, np.ones(T))
     if planar:
-        theta[:, 0] = _solve_line(w, u[..., 0], need[:, 0], iterations)
+        theta[:, 0] = _solve_line(w.T, u[..., 0].T, need[:, 0], iterations)
     else:
         theta = _solve_plane(w, X, Y, u, need, iterations)
     vx, vy = _velocity(theta, X, Y, u)
@@ -135,48 +135,105 @@ def stick(N: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, need: np.n
 
 def _solve_line(w: np.ndarray, u: np.ndarray, need: np.ndarray, iterations: int) -> np.ndarray:
     """(T,) V with sum_i -w_i (u_i + V) / sqrt((u_i + V)^2 + CREEP^2) = need (monotone in V):
-    safeguarded Newton inside a bracket that always holds the root (|need| < sum w)."""
+    safeguarded Newton inside a bracket that always holds the root (|need| < sum w).
+
+    w, u: (K, T) supports first (the sums over a few supports run along contiguous rows)."""
+    K = u.shape[0]
     loaded = w > 0
-    empty = ~loaded.any(axis=1)
-    W = w.sum(axis=1)
+    empty = ~loaded.any(axis=0)
+    W = w.sum(axis=0)
     # the exact root without smoothing: a load-weighted quantile of -u (the support that grips)
-    order = np.argsort(np.where(loaded, -u, np.inf), axis=1)
-    vals = np.take_along_axis(-u, order, axis=1)
-    cum = np.cumsum(np.take_along_axis(w, order, axis=1), axis=1)
-    pick = np.minimum((cum < (0.5 * (W - need))[:, None]).sum(axis=1), u.shape[1] - 1)
-    V = np.take_along_axis(vals, pick[:, None], axis=1)[:, 0]
+    order = np.argsort(np.where(loaded, -u, np.inf), axis=0)
+    vals = np.take_along_axis(-u, order, axis=0)
+    cum = np.cumsum(np.take_along_axis(w, order, axis=0), axis=0)
+    pick = np.minimum((cum < 0.5 * (W - need)).sum(axis=0), K - 1)
+    V = np.take_along_axis(vals, pick[None, :], axis=0)[0]
     V[empty] = 0.0
 
-    def residual(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x = u + V[:, None]
-        s = np.sqrt(x * x + CREEP**2)
-        return -(w * x / s).sum(axis=1) - need, -(w * CREEP**2 / s**3).sum(axis=1)  # G decreasing in V
+    def residual(V: np.ndarray) -> np.ndarray:
+        x = u + V
+        return -(w * x / np.sqrt(x * x + CREEP**2)).sum(axis=0) - need
 
     lo, hi = V - 20 * CREEP, V + 20 * CREEP
-    wide = (residual(lo)[0] < 0) | (residual(hi)[0] > 0)
-    lo = np.where(wide, np.where(loaded, -u, np.inf).min(axis=1) - 10 * CREEP, lo)
-    hi = np.where(wide, np.where(loaded, -u, -np.inf).max(axis=1) + 10 * CREEP, hi)
+    wide = (residual(lo) < 0) | (residual(hi) > 0)
+    if wide.any():
+        lo = np.where(wide, np.where(loaded, -u, np.inf).min(axis=0) - 10 * CREEP, lo)
+        hi = np.where(wide, np.where(loaded, -u, -np.inf).max(axis=0) + 10 * CREEP, hi)
     lo[empty], hi[empty] = -1.0, 1.0
     tol = 1e-10 * (1.0 + W)
-    rows = np.arange(V.size)  # the rows not yet converged
+    cols = np.arange(V.size)  # the instants not yet converged
     for _ in range(iterations):
-        x = u[rows] + V[rows, None]
+        x = u[:, cols] + V[cols]
         s = np.sqrt(x * x + CREEP**2)
-        wr = w[rows]
-        G = -(wr * x / s).sum(axis=1) - need[rows]
-        done = np.abs(G) <= tol[rows]
+        wc = w[:, cols]
+        G = -(wc * x / s).sum(axis=0) - need[cols]
+        done = np.abs(G) <= tol[cols]
         if done.all():
             break
-        rows, G, s, wr = rows[~done], G[~done], s[~done], wr[~done]
-        dG = -(wr * CREEP**2 / s**3).sum(axis=1)  # G decreases in V
-        v = V[rows]
-        h = hi[rows] = np.where(G < 0, v, hi[rows])
-        l = lo[rows] = np.where(G > 0, v, lo[rows])
+        cols, G, s, wc = cols[~done], G[~done], s[:, ~done], wc[:, ~done]
+        dG = -(wc * CREEP**2 / s**3).sum(axis=0)  # G decreases in V
+        v = V[cols]
+        h = hi[cols] = np.where(G < 0, v, hi[cols])
+        l = lo[cols] = np.where(G > 0, v, lo[cols])
         with np.errstate(divide="ignore", invalid="ignore"):
             Vn = v - G / dG
         bad = ~np.isfinite(Vn) | (Vn <= l) | (Vn >= h)
-        V[rows] = np.where(bad, 0.5 * (l + h), Vn)
+        V[cols] = np.where(bad, 0.5 * (l + h), Vn)
     return np.where(empty, 0.0, V)
+
+
+@dataclass(frozen=True)
+class LineFriction:
+    """Friction of a body moving along a line (the plane of a planar body), supports first.
+
+    force: (K, T) N along X on each support (zero on padding); V: (T,) m/s the body's travel
+    speed in the rest frame; required, short, slip: as in FrictionSolution.
+    """
+
+    force: np.ndarray
+    V: np.ndarray
+    required: np.ndarray
+    short: np.ndarray
+    slip: np.ndarray
+
+
+def _line_forces(N: np.ndarray, w: np.ndarray, vx: np.ndarray):
+    s = np.sqrt(vx * vx + CREEP**2)
+    Nsum = N.sum(axis=0)
+    slid = (N * (np.abs(vx) > CREEP)).sum(axis=0)
+    return -w * vx / s, np.where(Nsum > 0, slid / np.maximum(Nsum, 1e-300), 0.0)
+
+
+def _line_required(N: np.ndarray, need: np.ndarray) -> np.ndarray:
+    Nsum = N.sum(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(Nsum > 0, np.abs(need) / Nsum, np.nan)
+
+
+def stick_line(N: np.ndarray, u: np.ndarray, need: np.ndarray, mu: float, iterations: int = 30) -> LineFriction:
+    """``stick`` for a planar body: N, u (K, T) supports' normal forces (0 on padding) and
+    rest-frame velocities along X of their material points, need (T,) N the force along X the
+    friction must give."""
+    T = N.shape[1]
+    required = _line_required(N, need)
+    w = mu * N
+    short = np.nan_to_num(required, nan=0.0) > mu * (1 + 1e-9)
+    # where the floor cannot hold the body, ask for what it can give (the motion is then a bound)
+    limit = _CAPACITY * w.sum(axis=0)
+    need = need * np.where(np.abs(need) > limit, limit / np.maximum(np.abs(need), 1e-300), 1.0)
+    if mu == 0 or not np.any(w > 0):
+        return LineFriction(np.zeros_like(N), np.zeros(T), required, short, np.ones(T))
+    V = _solve_line(w, u, need, iterations)
+    force, slip = _line_forces(N, w, u + V)
+    return LineFriction(force, V, required, short, slip)
+
+
+def chapter_line(N: np.ndarray, u: np.ndarray, V: np.ndarray, need: np.ndarray, mu: float) -> LineFriction:
+    """``chapter`` for a planar body: eq. 30 at every support, the body's speed V (T,) given."""
+    w = mu * N
+    required = _line_required(N, need)
+    force, slip = _line_forces(N, w, u + V)
+    return LineFriction(force, V, required, np.nan_to_num(required, nan=0.0) > mu * (1 + 1e-9), slip)
 
 
 def _objective(theta: np.ndarray, w: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray,

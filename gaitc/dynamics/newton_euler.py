@@ -184,23 +184,26 @@ def impulse(acc: np.ndarray, events: list[tuple[int, int]],
 
 def planar_sweep(fx: np.ndarray, fz: np.ndarray, mom: np.ndarray, ox: np.ndarray, oz: np.ndarray,
                  pitch: np.ndarray, side: str = "head") -> np.ndarray:
-    """Joint torques (T, J) of a body moving in its x-z plane from per-link loads.
+    """Joint torques (J, T) of a body moving in its x-z plane from per-link loads, links first.
 
-    fx, fz: (T, N) N the force each link needs from the rest of the chain (``m (a - g) - F``);
-    mom: (T, N) N m its moment about the reference point (y component); ox, oz: (T, J) m joint
+    fx, fz: (N, T) N the force each link needs from the rest of the chain (``m (a - g) - F``);
+    mom: (N, T) N m its moment about the reference point (y component); ox, oz: (J, T) m joint
     positions relative to that point; pitch: (J,) bool, joints turning about y (the others, yaw
     joints held straight, carry no in-plane moment). Same conventions as ``sweep``.
     """
-    J = ox.shape[1]
-    Fx = np.cumsum(fx, axis=1)[:, :J]
-    Fz = np.cumsum(fz, axis=1)[:, :J]
-    Mc = np.cumsum(mom, axis=1)[:, :J]
-    if side == "tail":
-        Fx = fx.sum(axis=1, keepdims=True) - Fx
-        Fz = fz.sum(axis=1, keepdims=True) - Fz
-        Mc = mom.sum(axis=1, keepdims=True) - Mc
-    elif side != "head":
+    J = ox.shape[0]
+    if side not in ("head", "tail"):
         raise ValueError(f"side must be 'head' or 'tail', not {side!r}")
+    Fx, Fz, Mc = fx[:J].copy(), fz[:J].copy(), mom[:J].copy()
+    for j in range(1, J):  # prefix sums over the few links: a loop of long rows
+        Fx[j] += Fx[j - 1]
+        Fz[j] += Fz[j - 1]
+        Mc[j] += Mc[j - 1]
+    if side == "tail":
+        Fx = fx.sum(axis=0) - Fx
+        Fz = fz.sum(axis=0) - Fz
+        Mc = mom.sum(axis=0) - Mc
     n = Mc - (oz * Fx - ox * Fz)
-    tau = np.where(pitch[None, :], n, 0.0)
-    return -tau if side == "head" else tau
+    if not pitch.all():
+        n *= pitch[:, None]
+    return -n if side == "head" else n
