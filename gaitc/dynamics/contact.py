@@ -97,7 +97,7 @@ class PlanarBody:
     ``phi = theta + gamma`` the faces +-z look down by ``-+cos phi`` and +-x by ``+-sin phi``, and
     the two lowest corners of a rectangle are always those of its most downward face. A corner's
     material identity is ``4 k + 2 [bx > 0] + [bz > 0]`` (b: its sign along the link's x and z),
-    its column in ``corner_x``/``corner_z``; zero-size links touch at their chain points
+    its row in ``cornerT_x``/``cornerT_z`` (C, T); zero-size links touch at their chain points
     (identity = index).
     """
 
@@ -117,29 +117,30 @@ class PlanarBody:
         self.cog = frames.cog
         self.gx, self.gz = self.cog[:, 0].copy(), self.cog[:, 2].copy()
         N = self.links
+        first = np.ascontiguousarray  # of a transpose: links (corners) first, time last
         if self.boxed:
             self.owner = np.repeat(np.arange(N), 2)
             self.share = np.repeat(self.hx, 2)
-            self.corner_x = self._corners(self.cx, self.hx * self.c, self.hz * self.s)
-            self.corner_z = self._corners(self.cz, -self.hx * self.s, self.hz * self.c)
+            c, s, cx, cz = first(self.c.T), first(self.s.T), first(self.cx.T), first(self.cz.T)
+            hx, hz = self.hx[:, None], self.hz[:, None]
+            self.cornerT_x = self._corners(cx, hx * c, hz * s)
+            self.cornerT_z = self._corners(cz, -hx * s, hz * c)
         else:
             self.owner, self.share = chain_shares(frames.lengths)
-            self.corner_x, self.corner_z = self.px, self.pz
-        # the same, corner-major (C, T): operations over time run along contiguous rows
-        self.cornerT_x = np.ascontiguousarray(self.corner_x.T)
-        self.cornerT_z = np.ascontiguousarray(self.corner_z.T)
+            self.cornerT_x, self.cornerT_z = first(self.px.T), first(self.pz.T)
         self._base = 4 * np.arange(N)
 
     @staticmethod
     def _corners(centre: np.ndarray, along: np.ndarray, up: np.ndarray) -> np.ndarray:
-        """(T, 4 N) one coordinate of every corner, column 4 k + 2 [bx > 0] + [bz > 0], from the
-        link centres' and the half-axes' components (T, N) each: ``centre + bx along + bz up``."""
-        T, N = centre.shape
-        out = np.empty((T, N, 4))
+        """(4 N, T) one coordinate of every corner, row 4 k + 2 [bx > 0] + [bz > 0] (corner-major:
+        operations over time run along contiguous rows), from the link centres' and the
+        half-axes' components (N, T) each: ``centre + bx along + bz up``."""
+        N, T = centre.shape
+        out = np.empty((N, 4, T))
         back, front = centre - along, centre + along
-        out[..., 0], out[..., 1] = back - up, back + up
-        out[..., 2], out[..., 3] = front - up, front + up
-        return out.reshape(T, 4 * N)
+        out[:, 0], out[:, 1] = back - up, back + up
+        out[:, 2], out[:, 3] = front - up, front + up
+        return out.reshape(4 * N, T)
 
     def points(self, gamma, rows: np.ndarray | slice = slice(None)) -> Points:
         """The contact points for floor angle(s) ``gamma`` (body frame, y = 0): the two corners of
@@ -161,19 +162,17 @@ class PlanarBody:
         ident[..., 0] = fixed
         ident[..., 1] = fixed + np.where(zface, 2, 1)
         ident = ident.reshape(T, 2 * N)
-        at = ident + self._row_offsets(rows)
-        x, z = np.take(self.corner_x, at), np.take(self.corner_z, at)
+        x, z = self.point(ident, np.arange(self.samples)[rows][:, None])
         return Points(x, np.zeros_like(x), z, self.owner, self.share, ident)
 
-    def _row_offsets(self, rows: np.ndarray | slice) -> np.ndarray:
-        """(R, 1) flat offsets of ``rows`` into the (T, C) corner arrays."""
-        width = self.corner_x.shape[1]
-        return (np.arange(self.samples)[rows] * width)[:, None]
-
     def point(self, ident: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Body-frame (x, z) of material points ``ident`` at samples ``rows`` (same shapes)."""
-        at = np.asarray(rows) * self.corner_x.shape[1] + ident
-        return np.take(self.corner_x, at), np.take(self.corner_z, at)
+        """Body-frame (x, z) of material points ``ident`` at samples ``rows`` (broadcast together)."""
+        at = ident * self.samples + np.asarray(rows)
+        return np.take(self.cornerT_x, at), np.take(self.cornerT_z, at)
+
+    def corners_at(self, t: int) -> tuple[np.ndarray, np.ndarray]:
+        """(C,) each: every corner's body-frame x and z at sample t (index = material identity)."""
+        return self.cornerT_x[:, t], self.cornerT_z[:, t]
 
     def heights(self, gamma: np.ndarray, rows: np.ndarray | slice, x0: np.ndarray, z0: np.ndarray) -> np.ndarray:
         """(C, R) m: every corner's height above the line at floor angle ``gamma`` (R,) through

@@ -428,10 +428,11 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         return split, (fx, fz, mom, Fx, Fz, dL)
 
     def friction(split, Fx: np.ndarray, V: np.ndarray | None) -> tuple[_LineSupports, fr.LineFriction]:
+        """stick: V a start for the travel speed; chapter: the speed along the curve."""
         sup = _line_supports(split.normal, X)
         u = _line_point_velocity(body, ident, sup, gamma, dt)
         if model == "stick":
-            return sup, fr.stick_line(sup.normal, u, Fx, env.friction)
+            return sup, fr.stick_line(sup.normal, u, Fx, env.friction, guess=V)
         return sup, fr.chapter_line(sup.normal, u, V, Fx, env.friction)
 
     # pass A: the smooth part of the rest motion, its normal forces and the travel they allow
@@ -440,6 +441,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     along = _planar_along_curve(frames, phi, com_x, com_z, dt) if model == "chapter" else None
     _, sol = friction(split, Fx, along)
     V = sol.V
+    start = V if model == "stick" else along  # pass B's travel starts from pass A's
     if model == "stick":  # the friction the supports can give bounds how fast the body's speed changes
         V = grip_limited(V[:, None], env.friction * np.maximum(Fz, 0.0) / robot.mass, dt)[:, 0]
     travel = _cumtrapz(V, dt)
@@ -451,7 +453,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     az, alpha = full[N:2 * N], full[2 * N:]
     # pass B: the whole motion, warm-started
     split, (fx, fz, mom, Fx, Fz, dL) = normals(ax, az, alpha, split)
-    sup, sol = friction(split, Fx, along)
+    sup, sol = friction(split, Fx, start)
 
     # the floor's forces on the links (rest frame = floor frame here), moments about the CoG
     Fpt = np.zeros_like(X)

@@ -133,21 +133,27 @@ def stick(N: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, need: np.n
     return FrictionSolution(force, theta, required, short, _slip_share(N, vx, vy))
 
 
-def _solve_line(w: np.ndarray, u: np.ndarray, need: np.ndarray, iterations: int) -> np.ndarray:
+def _solve_line(w: np.ndarray, u: np.ndarray, need: np.ndarray, iterations: int,
+                guess: np.ndarray | None = None) -> np.ndarray:
     """(T,) V with sum_i -w_i (u_i + V) / sqrt((u_i + V)^2 + CREEP^2) = need (monotone in V):
     safeguarded Newton inside a bracket that always holds the root (|need| < sum w).
 
-    w, u: (K, T) supports first (the sums over a few supports run along contiguous rows)."""
+    w, u: (K, T) supports first (the sums over a few supports run along contiguous rows);
+    guess: (T,) a start near the root (a solution for nearly the same supports), else the root
+    without smoothing."""
     K = u.shape[0]
     loaded = w > 0
     empty = ~loaded.any(axis=0)
     W = w.sum(axis=0)
-    # the exact root without smoothing: a load-weighted quantile of -u (the support that grips)
-    order = np.argsort(np.where(loaded, -u, np.inf), axis=0)
-    vals = np.take_along_axis(-u, order, axis=0)
-    cum = np.cumsum(np.take_along_axis(w, order, axis=0), axis=0)
-    pick = np.minimum((cum < 0.5 * (W - need)).sum(axis=0), K - 1)
-    V = np.take_along_axis(vals, pick[None, :], axis=0)[0]
+    if guess is not None:
+        V = np.array(guess, dtype=float)
+    else:
+        # the exact root without smoothing: a load-weighted quantile of -u (the support that grips)
+        order = np.argsort(np.where(loaded, -u, np.inf), axis=0)
+        vals = np.take_along_axis(-u, order, axis=0)
+        cum = np.cumsum(np.take_along_axis(w, order, axis=0), axis=0)
+        pick = np.minimum((cum < 0.5 * (W - need)).sum(axis=0), K - 1)
+        V = np.take_along_axis(vals, pick[None, :], axis=0)[0]
     V[empty] = 0.0
 
     def residual(V: np.ndarray) -> np.ndarray:
@@ -210,10 +216,11 @@ def _line_required(N: np.ndarray, need: np.ndarray) -> np.ndarray:
         return np.where(Nsum > 0, np.abs(need) / Nsum, np.nan)
 
 
-def stick_line(N: np.ndarray, u: np.ndarray, need: np.ndarray, mu: float, iterations: int = 30) -> LineFriction:
+def stick_line(N: np.ndarray, u: np.ndarray, need: np.ndarray, mu: float, iterations: int = 30,
+               guess: np.ndarray | None = None) -> LineFriction:
     """``stick`` for a planar body: N, u (K, T) supports' normal forces (0 on padding) and
     rest-frame velocities along X of their material points, need (T,) N the force along X the
-    friction must give."""
+    friction must give; guess (T,) m/s a travel speed near the answer (warm start)."""
     T = N.shape[1]
     required = _line_required(N, need)
     w = mu * N
@@ -223,7 +230,7 @@ def stick_line(N: np.ndarray, u: np.ndarray, need: np.ndarray, mu: float, iterat
     need = need * np.where(np.abs(need) > limit, limit / np.maximum(np.abs(need), 1e-300), 1.0)
     if mu == 0 or not np.any(w > 0):
         return LineFriction(np.zeros_like(N), np.zeros(T), required, short, np.ones(T))
-    V = _solve_line(w, u, need, iterations)
+    V = _solve_line(w, u, need, iterations, guess)
     force, slip = _line_forces(N, w, u + V)
     return LineFriction(force, V, required, short, slip)
 

@@ -128,7 +128,7 @@ def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan
 
 def _pair_state_at(frames: PlanarBody, cog: np.ndarray, a: int, b: int, t: int, tan_slope: float) -> _PairState:
     """``_pair_state`` at one sample, in scalars (the loop over a body's history calls it often)."""
-    cx, cz = frames.corner_x[t], frames.corner_z[t]
+    cx, cz = frames.corners_at(t)
     xa, za, xb, zb = float(cx[a]), float(cz[a]), float(cx[b]), float(cz[b])
     g = math.atan2(zb - za, xb - xa)
     c, s = math.cos(g), math.sin(g)
@@ -370,7 +370,7 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
                 row, g, cf, sf = int(sub[f]), float(gd[f]), float(c[f]), float(s[f])
                 zz, P = z[:, f].copy(), np.array([px[f], pz[f]])
                 rg = rc[f]
-                cxr, czr = frames.corner_x[row], frames.corner_z[row]
+                cxr, czr = frames.corners_at(row)
                 while zz.min() < -_LAND_TOL:
                     i = int(np.argmin(zz))
                     xc = (cxr[i] - P[0]) * cf + (czr[i] - P[1]) * sf
