@@ -585,6 +585,22 @@ class _PlanarProblem:
             return (uw[:, None, :] - X.reshape(self.links, 2, R) * ub[:, None, :]).reshape(2 * self.links, R)
         return uw[self.owner] - X * ub[self.owner]
 
+    def gaps(self, tau: np.ndarray, cols: np.ndarray | slice, lam: np.ndarray) -> np.ndarray:
+        """(P, R) m each point's height above the loaded body's floor (the plane ``lam`` (2, R):
+        sinkage and tilt) with the servos yielding to ``tau`` (J, R): negative where it would be
+        pushed into the floor. ``Z + sag(tau) - lam0 - lam1 X`` in as few passes as possible."""
+        ct = self.cp[:, None] * tau
+        ub = _suffix_rows(ct)
+        uw = _suffix_rows(ct * self.Xj[:, cols])
+        X, Z = self.X[:, cols], self.Z[:, cols]
+        if self.owner.size == 2 * self.links:  # two corners per link: broadcast over the pairs
+            R = X.shape[1]
+            L = self.links
+            out = Z.reshape(L, 2, R) + (uw - lam[0])[:, None, :]
+            out -= X.reshape(L, 2, R) * (ub + lam[1])[:, None, :]
+            return out.reshape(2 * L, R)
+        return Z + (uw - lam[0])[self.owner] - X * (ub + lam[1])[self.owner]
+
     def torque(self, Nf: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """(J, R) N m joint torques with forces Nf (P, R) on the points at samples ``cols``."""
         L = self.links
@@ -791,16 +807,17 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         at = slice(None) if full else cols  # the columns, as a view when all
         Ac = A if full else A[:, cols]
         Nc, lk, ub = prob.solve(Ac, cols)
-        if prob.chain is not None:
-            tc = prob.torque(Nc, at)
-            sag = prob.sag(tc, at)
-            if prob.rigid.any():  # a set solved on the floor's springs alone is judged on its own sag
-                sag[:, prob.rigid] = prob.sag0[:, cols[prob.rigid]]
-        else:
-            tc, sag = None, 0.0
         Xc = prob.X if full else prob.X[:, cols]
         Zc = Zp if full else Zp[:, cols]
-        gaps = Zc + sag - lk[0] - lk[1] * Xc
+        if prob.chain is not None:
+            tc = prob.torque(Nc, at)
+            gaps = prob.gaps(tc, at, lk)
+            if prob.rigid.any():  # a set solved on the floor's springs alone is judged on its own sag
+                r = prob.rigid
+                gaps[:, r] = prob.f0[:, cols[r]] - lk[0, r] - lk[1, r] * Xc[:, r]
+        else:
+            tc = None
+            gaps = Zc - lk[0] - lk[1] * Xc
         cc = cand if full else cand[:, cols]
         tol_n = 1e-10 * prob.load[cols]
         drop = Ac & (Nc <= tol_n)
