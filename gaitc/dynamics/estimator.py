@@ -68,6 +68,9 @@ NO_ENERGY = 1e-9
 SERVO_DEFLECTION = np.radians(3.0)
 #: points up to this share of the body length above the floor may be reached by the servos' yield
 SAG_REACH = 0.025
+#: how much of its impact a cantilever struck at its root (the free end beyond the outermost
+#: support) springs back with on its servos' springs: 1 for undamped servos, the upper bound
+REBOUND = 1.0
 
 
 @dataclass(frozen=True)
@@ -447,9 +450,12 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     travel = _cumtrapz(V, dt)
     # the kinks' impulses: on the new supports, at once (an impact) or over a hand-over
     pairs = np.stack([rock.a, rock.b], axis=1)
-    windows = _windows(events, pairs, ident, split.normal, robot, points_first=True)
-    full = impulse(raw.T, events, windows).T
-    ax = full[:N] + impulse(second_derivative(travel[:, None], dt), events, windows)[:, 0]
+    windows = _windows(events, pairs, ident, split.normal, robot, points_first=True,
+                       corners=4 if body.boxed else 0, owner=owner)
+    per_column = [[(*w[:3], np.tile(w[3], 3)) if len(w) > 3 else w for w in parts] for parts in windows]
+    full = impulse(raw.T, events, per_column).T
+    whole = [[w for w in parts if len(w) == 3] for parts in windows]  # the travel moves every link alike
+    ax = full[:N] + impulse(second_derivative(travel[:, None], dt), events, whole)[:, 0]
     az, alpha = full[N:2 * N], full[2 * N:]
     # pass B: the whole motion, warm-started
     split, (fx, fz, mom, Fx, Fz, dL) = normals(ax, az, alpha, split)
@@ -564,16 +570,26 @@ def _line_point_velocity(body: PlanarBody, ident: np.ndarray, sup: _LineSupports
 
 
 def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndarray, normal: np.ndarray,
-             robot: _Robot, points_first: bool = False) -> list[list[tuple[int, int, float]]]:
+             robot: _Robot, points_first: bool = False, corners: int = 0,
+             owner: np.ndarray | None = None) -> list[list[tuple]]:
     """Where each kink's impulse goes (sample windows, see ``newton_euler.impulse``).
 
     supports: (T, S) material identities of the body's supports at every sample (-1: none); ident (T, P) of
     the candidate points whose smooth normal forces are ``normal`` (T, P) ((P, T) each when
-    ``points_first``). The points the body
-    comes to rest on at a kink that were not supports before either land (an impact: the impulse
-    from the kink on, over the impact time) or had been taking load through the body's compliance
-    (a hand-over: the impulse over the time they were loaded). A hand-over shorter than the body's
-    elastic time is that share dynamic: the rest of the impulse lands as an impact.
+    ``points_first``); corners: identities per link (box corners: 4 in the plane, 8 in space; 0
+    for chain points). The points the body comes to rest on at a kink that were not supports
+    before either land (an impact: the impulse from the kink on, over the impact time) or had been
+    taking load through the body's compliance (a hand-over: the impulse over the time they were
+    loaded). A hand-over shorter than the body's elastic time is that share dynamic: the rest of
+    the impulse lands as an impact. The other corner of a link that already supported the body is
+    struck, never handed over: the link rocks over onto it within milliseconds, whatever load the
+    elastic split gave that corner before.
+
+    With ``owner`` (P,) (the link of each candidate point; planar bodies), a cantilever struck at
+    its root (``_cantilevers``) is a base-excited oscillator on its servos: its links take their
+    impact share over a quarter period of its swing (``_rebound_samples``) instead of the impact
+    time, and ``REBOUND`` times that share again (they spring back: no floor contact there to
+    absorb it), given back over the elastic time after. Momentum is unchanged over the event.
     """
     out = []
     impact = robot.handover
@@ -585,11 +601,14 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     boxed = 2 * robot.frames.links == P and bool(np.all(ident // 4 == np.arange(P)[:, None] // 2))
     for k1, k2 in events:
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
+        rocked = {p // corners for p in supports[k1 - 1].tolist() if p >= 0} if corners else set()
         start = None
         lo = max(0, k1 - look)
         if new and held_all is None:
             held_all = normal > 1e-3 * normal.sum(axis=0)
         for p in new:
+            if corners and p // corners in rocked:
+                continue  # the other corner of a supporting link: struck, not handed over
             # the points p can be: its link's two corners, or its own chain point
             rows = [2 * (p // 4), 2 * (p // 4) + 1] if boxed else slice(None)
             loaded = ((ident[rows, lo:k1] == p) & held_all[rows, lo:k1]).any(axis=0)
@@ -605,8 +624,54 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
         parts = [(k2, k2 + robot.spread, 1.0 - part)]
         if part > 0:
             parts.append((start, k2 + 1, part))
+        if owner is not None and part < 1.0 and REBOUND > 0:
+            kick = REBOUND * (1.0 - part)
+            for beyond, root in _cantilevers(new, owner, normal[:, k2], robot.frames.links, corners > 0):
+                end = k2 + _rebound_samples(robot, beyond, root, k2)
+                parts += [(k2, k2 + robot.spread, part - 1.0, beyond), (k2, end, 1.0 - part + kick, beyond),
+                          (end, end + impact, -kick, beyond)]
         out.append(parts)
     return out
+
+
+def _cantilevers(new: set, owner: np.ndarray, normal: np.ndarray, N: int, boxes: bool) -> list[tuple[np.ndarray, int]]:
+    """The cantilevers a landing strikes at their root: (links (N,) 1.0 on its links, root joint).
+
+    new: material identities of the points landed on (planar: box corner 4 k + 2 b_x + b_z, or
+    chain point); owner (P,) and normal (P,) N: the candidate points' links and loads after the
+    kink. A cantilever (the links head-side of the head-most loaded link, or tail-side of the
+    tail-most) is struck at its root when the point landed on is that link's corner next to the
+    root joint (a chain point: the root joint itself); landing at the support link's far end lifts
+    the root smoothly instead (no rebound; MuJoCo's tail end does not spring back where its head
+    end does).
+    """
+    loaded = owner[normal > 0]
+    if loaded.size == 0 or not new:
+        return []
+    first, last = int(loaded.min()), int(loaded.max())
+    if boxes:
+        head = first if any(p // 4 == first and (p // 2) % 2 == 1 for p in new) else 0
+        tail = last + 1 if any(p // 4 == last and (p // 2) % 2 == 0 for p in new) else N
+    else:  # chain point i: the head end of link i
+        head = min(new) if min(new) <= first else 0
+        tail = max(new) if max(new) >= last + 1 else N
+    k = np.arange(N)
+    out = []
+    if head > 0:
+        out.append(((k < head).astype(float), head - 1))
+    if tail < N:
+        out.append(((k >= tail).astype(float), tail - 1))
+    return out
+
+
+def _rebound_samples(robot: _Robot, links: np.ndarray, root: int, t: int) -> int:
+    """Samples over which a struck cantilever springs back: a quarter period of it swinging on its
+    root servo's compliance, ``pi/2 sqrt(I c)`` with I its inertia about the root joint at sample t."""
+    f = robot.frames
+    on = links > 0
+    r = f.com[t, on] - f.p[t, root + 1]
+    inertia = float(f.masses[on] @ (r * r).sum(axis=1) + robot.inertia[on, 1].sum())
+    return max(1, int(round(0.5 * math.pi * math.sqrt(inertia * robot.compliance[root]) / robot.dt)))
 
 
 def _planar_along_curve(frames: Frames, phi: np.ndarray, com_x: np.ndarray, com_z: np.ndarray,
@@ -738,7 +803,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
         odot = grip_limited(odot, acc, dt)
     world = place(psi, _cumtrapz(odot, dt))
     # the kinks' impulses on the new supports; pass B: the whole motion, warm-started
-    windows = _windows(events, rock.supports, ident, split.normal, robot)
+    windows = _windows(events, rock.supports, ident, split.normal, robot, corners=8 if boxed(frames) else 0)
     split, a, hdot, force, L = normals(world, psi, split.active, windows)
     sup = _supports(split.normal, X, Y)
     u = _spatial_point_velocity(allpos, ident, sup, dt)

@@ -145,7 +145,9 @@ def impulse(acc: np.ndarray, events: list[tuple[int, int]],
     between the neighbouring samples) is removed and the same impulse (its integral) delivered
     uniformly over ``windows[i]`` = (start, stop) samples: from k on for an impact (the supports
     the body lands on stop it), or over the samples a support was already taking load through the
-    body's compliance for a hand-over (the body's motion changed as its load shifted). Without
+    body's compliance for a hand-over (the body's motion changed as its load shifted). A window
+    (start, stop, share, weight) applies only ``weight`` (shape ``acc.shape[1:]``) of that share to
+    each column (the rebound of the links beyond the supports, see ``estimator._windows``). Without
     ``windows`` the spikes are only removed (the smooth part of the motion).
     """
     out = np.array(acc, dtype=float, copy=True)
@@ -172,10 +174,10 @@ def impulse(acc: np.ndarray, events: list[tuple[int, int]],
         out[span] = smooth
     if windows is not None:
         for i, parts in enumerate(windows):
-            for w0, w1, share in parts:
+            for w0, w1, share, *cols in parts:
                 w0 = min(max(int(w0), 0), T - 1)
                 w1 = min(max(int(w1), w0 + 1), T)
-                out[w0:w1] += excess[i] * (share / (w1 - w0))
+                out[w0:w1] += excess[i] * (share / (w1 - w0)) * (cols[0] if cols else 1.0)
     return out
 
 

@@ -1,0 +1,88 @@
+"""Landings on a compliant chain: where a kink's impulse goes and how a struck cantilever springs back.
+
+Truth: the impulse of a velocity kink is dv (conservation of momentum, whatever the windows do);
+which end of a body is struck at its root follows from the geometry of the landing (docs/dynamics.md,
+"Landings"); and the physics engine (MuJoCo) for the chapter body's sustained peaks, where the
+estimator used to be 26-40 % low on the head half (the head end springing back off its servos).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from gaitc.dynamics.estimator import _cantilevers
+from gaitc.dynamics.newton_euler import impulse, second_derivative
+
+DT = 0.01
+
+
+def _kinked(T: int = 40, k: int = 20, v0: float = -0.04, v1: float = 0.05) -> np.ndarray:
+    """(T, 2) positions moving at v0, then from sample k on at v1 (two columns, the same motion)."""
+    t = np.arange(T) * DT
+    x = np.where(np.arange(T) < k, v0 * t, v0 * t[k] + v1 * (t - t[k]))
+    return np.stack([x, x], axis=1)
+
+
+def test_windows_deliver_the_kinks_impulse_and_weights_act_per_column() -> None:
+    k, dv = 20, 0.09
+    acc = second_derivative(_kinked(k=k), DT)
+    # plain window: the whole kink lands on sample k (the straight line elsewhere is zero)
+    plain = impulse(acc, [(k, k)], [[(k, k + 1, 1.0)]])
+    assert plain.sum(axis=0) * DT == pytest.approx([dv, dv], abs=1e-12)
+    assert plain[k] * DT == pytest.approx([dv, dv], abs=1e-12)
+    # a weighted pair (a rebound and its give-back) on column 1 only: column 0 as before, column 1
+    # gets twice the impulse over the first three samples and the same net impulse in the end
+    w = np.array([0.0, 1.0])
+    parts = [(k, k + 1, 1.0), (k, k + 1, -1.0, w), (k, k + 3, 2.0, w), (k + 3, k + 10, -1.0, w)]
+    out = impulse(acc, [(k, k)], [parts])
+    assert out.sum(axis=0) * DT == pytest.approx([dv, dv], abs=1e-12)
+    assert out[k:k + 3].sum(axis=0) * DT == pytest.approx([dv, 2 * dv], abs=1e-12)
+    assert out[k + 3:k + 10, 1] * DT == pytest.approx(np.full(7, -dv / 7), abs=1e-12)
+    assert out[k + 3:k + 10, 0] == pytest.approx(np.zeros(7), abs=1e-9)
+
+
+def test_a_cantilever_is_struck_only_when_the_landing_is_at_its_root() -> None:
+    N = 10
+    owner = np.repeat(np.arange(N), 2)  # the two bottom corners of every box, link by link
+    normal = np.zeros(2 * N)
+    normal[[2 * 3, 2 * 3 + 1, 2 * 7]] = 5.0  # the body rests on links 3 and 7
+
+    def corner(link: int, head: bool) -> int:  # planar identity 4 k + 2 b_x + b_z, bottom face
+        return 4 * link + 2 * int(head)
+
+    # link 3's head-side corner lands: the head end (links 0-2) hangs off it, root joint 2
+    (links, root), = _cantilevers({corner(3, True)}, owner, normal, N, True)
+    assert links.tolist() == [1.0] * 3 + [0.0] * 7 and root == 2
+    # its tail-side corner lands: the head end's root is lifted, not struck
+    assert _cantilevers({corner(3, False)}, owner, normal, N, True) == []
+    # link 7's tail-side corner lands: the tail end (links 8, 9) is struck at joint 7
+    (links, root), = _cantilevers({corner(7, False)}, owner, normal, N, True)
+    assert links.tolist() == [0.0] * 8 + [1.0] * 2 and root == 7
+    assert _cantilevers({corner(7, True)}, owner, normal, N, True) == []
+    # a landing between the outermost supports strikes no cantilever
+    assert _cantilevers({corner(5, True)}, owner, normal, N, True) == []
+
+
+def test_chapter_body_head_half_matches_the_engine() -> None:
+    """MuJoCo, chapter 3.2 body (12 s at 0.2 m/s, 20 N m servos): joints 3-6, whose sustained peaks
+    are the head end springing back after a trough link rocks onto its head-side corner, within 25 %
+    (they were 26-40 % low), and the tail half not pushed out of 25 % by it."""
+    pytest.importorskip("mujoco")
+    from gaitc.compiler import compile_gait
+    from gaitc.dynamics import Environment, estimate
+    from gaitc.sim.mjcf import SimSettings
+    from gaitc.sim.run import simulate
+
+    traj, profile = compile_gait("sim16-wave", duration=12.0,
+                                 overrides={"motion.ramp": "1.2s", "motion.accel": "0.1666666667m/s^2"})
+    joints = tuple(dataclasses.replace(j, servo=dataclasses.replace(j.servo, stall_torque=20.0))
+                   for j in profile.joints)
+    profile = dataclasses.replace(profile, joints=joints)
+    sim = simulate(traj, profile, SimSettings(), estimate=False)
+    est = estimate(traj, profile, Environment.from_meta(traj.meta))
+    ratio = np.array([j.peak_torque for j in sim.joints]) / est.peak_torque
+    assert np.all(np.abs(ratio[2:6] - 1) <= 0.25), ratio
+    assert np.all(np.abs(ratio[6:] - 1) <= 0.25), ratio
