@@ -221,21 +221,22 @@ def _pack_rows(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return index, valid, counts
 
 
-def _cholesky_solve(H: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """X with H X = B for many small SPD systems: H (K, K, R), B (K, q, R) -> (K, q, R).
+def _cholesky_solve(H, B: np.ndarray) -> np.ndarray:
+    """X with H X = B for many small SPD systems: H (K, K, R) (an array, or nested lists of (R,)
+    arrays), B (K, q, R) -> (K, q, R).
 
     Written as loops over the matrix size with every operation over the R systems at once (for
     the few-point systems here this is several times faster than batched LAPACK calls)."""
-    K = H.shape[0]
+    K = len(H)
     L = [[None] * K for _ in range(K)]
     for j in range(K):
-        d = H[j, j].copy()
+        d = np.array(H[j][j], dtype=float)
         for k in range(j):
             d -= L[j][k] * L[j][k]
         ljj = np.sqrt(np.maximum(d, 1e-300))
         L[j][j] = ljj
         for i in range(j + 1, K):
-            x = H[i, j].copy()
+            x = np.array(H[i][j], dtype=float)
             for k in range(j):
                 x -= L[i][k] * L[j][k]
             L[i][j] = x / ljj
@@ -668,7 +669,7 @@ class _PlanarProblem:
         two = _two(Xk, valid)
         E0 = valid.astype(float)
         E1 = Xk * two
-        Y = _cholesky_solve(_stack2(H), np.stack([E0, E1, fk], axis=1))  # (K, 3, R)
+        Y = _cholesky_solve(H, np.stack([E0, E1, fk], axis=1))  # (K, 3, R)
         return _schur(Y, E0, E1, Xk, valid, two, e0, e1)
 
     def _solve_big(self, idx, valid, Xk, fk, ok, e0, e1, cols):
@@ -739,15 +740,6 @@ def _schur(Y, E0, E1, Xk, valid, two, e0, e1):
     Nk = (Y[:, 0] * l0 + Y[:, 1] * l1 - Y[:, 2]) * valid
     unb = np.where(two, 0.0, (Nk * Xk).sum(axis=0) - e1)
     return Nk, np.stack([l0, l1]), unb
-
-
-def _stack2(H: list) -> np.ndarray:
-    K = len(H)
-    out = np.empty((K, K, H[0][0].shape[0]))
-    for a in range(K):
-        for b in range(K):
-            out[a, b] = H[a][b]
-    return out
 
 
 def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
