@@ -105,9 +105,6 @@ class PlanarBody:
         self.frames = frames
         self.samples, self.links = frames.samples, frames.links
         self.boxed = boxed(frames)
-        # cos and sin of the links' pitch: the rotation matrices hold them (R = Rot_y(pitch))
-        self.c = np.ascontiguousarray(frames.R[..., 0, 0])
-        self.s = np.ascontiguousarray(frames.R[..., 0, 2])
         self.cx = np.ascontiguousarray(frames.com[..., 0])
         self.cz = np.ascontiguousarray(frames.com[..., 2])
         self.px = np.ascontiguousarray(frames.p[..., 0])
@@ -121,7 +118,9 @@ class PlanarBody:
         if self.boxed:
             self.owner = np.repeat(np.arange(N), 2)
             self.share = np.repeat(self.hx, 2)
-            c, s, cx, cz = first(self.c.T), first(self.s.T), first(self.cx.T), first(self.cz.T)
+            # cos and sin of the links' pitch: the rotation matrices hold them (R = Rot_y(pitch))
+            self.cT, self.sT = first(frames.R[..., 0, 0].T), first(frames.R[..., 0, 2].T)
+            c, s, cx, cz = self.cT, self.sT, first(self.cx.T), first(self.cz.T)
             hx, hz = self.hx[:, None], self.hz[:, None]
             self.cornerT_x = self._corners(cx, hx * c, hz * s)
             self.cornerT_z = self._corners(cz, -hx * s, hz * c)
@@ -142,28 +141,28 @@ class PlanarBody:
         out[:, 2], out[:, 3] = front - up, front + up
         return out.reshape(4 * N, T)
 
-    def points(self, gamma, rows: np.ndarray | slice = slice(None)) -> Points:
-        """The contact points for floor angle(s) ``gamma`` (body frame, y = 0): the two corners of
-        each box's most downward face (2 N points, link by link), or the chain points."""
+    def low_corners(self, gamma: np.ndarray, rows: np.ndarray | slice = slice(None)):
+        """The contact points for floor angle(s) ``gamma`` (R,) at samples ``rows``, points first:
+        (x, z, ident), each (P, R) (body frame): the two corners of each box's most downward face
+        (rows 2 k, 2 k + 1 for link k) and their material identities, or the chain points (ident
+        None: identity = row)."""
         if not self.boxed:
-            x, z = self.px[rows], self.pz[rows]
-            return Points(x, np.zeros_like(x), z, self.owner, self.share, None)
-        c, s = self.c[rows], self.s[rows]
-        g = np.reshape(gamma, (-1, 1))
-        cg, sg = np.cos(g), np.sin(g)
+            return self.cornerT_x[:, rows], self.cornerT_z[:, rows], None
+        c, s = self.cT[:, rows], self.sT[:, rows]
+        cg, sg = np.cos(gamma), np.sin(gamma)
         cp = c * cg - s * sg  # cos(theta + gamma)
         sp = s * cg + c * sg
         zface = np.abs(cp) >= np.abs(sp)
         # the face's fixed corner bit (-z face down when cos phi > 0, +x face when sin phi > 0)
         # and the weight of the bit that runs over its two corners
-        fixed = np.where(zface, cp <= 0, 2 * (sp > 0)) + self._base
-        T, N = c.shape
-        ident = np.empty((T, N, 2), dtype=np.int64)
-        ident[..., 0] = fixed
-        ident[..., 1] = fixed + np.where(zface, 2, 1)
-        ident = ident.reshape(T, 2 * N)
-        x, z = self.point(ident, np.arange(self.samples)[rows][:, None])
-        return Points(x, np.zeros_like(x), z, self.owner, self.share, ident)
+        fixed = np.where(zface, cp <= 0, 2 * (sp > 0)) + self._base[:, None]
+        N, R = c.shape
+        ident = np.empty((N, 2, R), dtype=np.int64)
+        ident[:, 0] = fixed
+        ident[:, 1] = fixed + np.where(zface, 2, 1)
+        ident = ident.reshape(2 * N, R)
+        x, z = self.point(ident, np.arange(self.samples)[rows])
+        return x, z, ident
 
     def point(self, ident: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Body-frame (x, z) of material points ``ident`` at samples ``rows`` (broadcast together)."""
@@ -202,30 +201,31 @@ class PlanarRest:
 
 
 def _bridge(x: np.ndarray, z: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Indices (a, b), (T,) each, of the lower-hull edge over abscissa ``xs`` (T,) of points (T, P).
+    """Indices (a, b), (R,) each, of the lower-hull edge over abscissa ``xs`` (R,) of points
+    (P, R) (points first).
 
     a is left of (or at) xs, b right of it; every point lies on or above the line a-b.
     Alternating tangents: the lowest tangent from a to the right set, then from b to the left set.
     """
-    T = x.shape[0]
-    rows = np.arange(T)
-    lo, hi = x.min(axis=1), x.max(axis=1)
+    R = x.shape[1]
+    cols = np.arange(R)
+    lo, hi = x.min(axis=0), x.max(axis=0)
     span = np.maximum(hi - lo, 1e-12)
     xs = np.clip(xs, lo + 1e-9 * span, hi - 1e-9 * span)
-    left = x <= xs[:, None]
+    left = x <= xs
     right = ~left
-    a = np.where(left, z, np.inf).argmin(axis=1)
-    b = np.zeros(T, dtype=int)
+    a = np.where(left, z, np.inf).argmin(axis=0)
+    b = np.zeros(R, dtype=int)
     with np.errstate(divide="ignore", invalid="ignore"):
-        for _ in range(2 * x.shape[1] + 2):
-            xa, za = x[rows, a][:, None], z[rows, a][:, None]
+        for _ in range(2 * x.shape[0] + 2):
+            xa, za = x[a, cols], z[a, cols]
             slope = (z - za) / (x - xa)
             slope[left] = np.inf
-            b = slope.argmin(axis=1)
-            xb, zb = x[rows, b][:, None], z[rows, b][:, None]
+            b = slope.argmin(axis=0)
+            xb, zb = x[b, cols], z[b, cols]
             slope = (zb - z) / (xb - x)
             slope[right] = -np.inf
-            a_new = slope.argmax(axis=1)
+            a_new = slope.argmax(axis=0)
             if np.array_equal(a_new, a):
                 break
             a = a_new
@@ -244,8 +244,6 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
     gx, gz = body.gx, body.gz
     gamma = np.arctan2(body.pz[:, 0] - body.pz[:, -1], body.px[:, 0] - body.px[:, -1])  # the chord
     tan_slope = math.tan(slope)
-    a = np.zeros(T, dtype=int)
-    b = np.zeros(T, dtype=int)
     ida = np.zeros(T, dtype=np.int64)
     idb = np.zeros(T, dtype=np.int64)
     height = np.zeros(T)
@@ -253,13 +251,13 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
     foot = np.zeros(T)
     for it in range(12):
         sel = slice(None) if todo.size == T else todo
-        pts = body.points(gamma[sel], sel)
-        px, pz = pts.x - gx[sel, None], pts.z - gz[sel, None]
-        c, s = np.cos(gamma[todo])[:, None], np.sin(gamma[todo])[:, None]
+        cx, cz, ident = body.low_corners(gamma[sel], sel)  # (P, R), points first
+        px, pz = cx - gx[sel], cz - gz[sel]
+        c, s = np.cos(gamma[todo]), np.sin(gamma[todo])
         x, z = px * c + pz * s, -px * s + pz * c
-        a_t, b_t = _bridge(x, z, z.min(axis=1) * tan_slope if it == 0 else foot[todo])
+        a_t, b_t = _bridge(x, z, z.min(axis=0) * tan_slope if it == 0 else foot[todo])
         r = np.arange(len(todo))
-        ax_, az_, bx_, bz_ = px[r, a_t], pz[r, a_t], px[r, b_t], pz[r, b_t]
+        ax_, az_, bx_, bz_ = px[a_t, r], pz[a_t, r], px[b_t, r], pz[b_t, r]
         g = np.arctan2(bz_ - az_, bx_ - ax_)
         cg, sg = np.cos(g), np.sin(g)
         h = ax_ * sg - az_ * cg
@@ -267,14 +265,13 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
         f = -h * tan_slope
         # the new frame: the foot over the edge, and no corner (those looking down there) below it
         gamma[todo], height[todo], foot[todo] = g, h, f
-        a[todo], b[todo] = a_t, b_t
-        if pts.ident is not None:
-            ida[todo], idb[todo] = pts.ident[r, a_t], pts.ident[r, b_t]
+        if ident is not None:
+            ida[todo], idb[todo] = ident[a_t, r], ident[b_t, r]
         else:
             ida[todo], idb[todo] = a_t, b_t
         span = 1e-12 * (np.abs(xa) + np.abs(xb)) + 1e-12
         ok = (xa <= f + span) & (xb >= f - span)
-        if pts.ident is not None:
+        if ident is not None:
             ok &= body.heights(g, sel, gx[sel], gz[sel]).min(axis=0) + h >= -1e-9
         todo = todo[~ok]
         if todo.size == 0:

@@ -404,12 +404,12 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
 
     com_x, com_z = to_rest(first(body.cx), first(body.cz))  # (N, T)
     jx, jz = to_rest(first(body.px[:, 1:-1]), first(body.pz[:, 1:-1]))  # (J, T)
-    pts = body.points(gamma)
-    ident = first(pts.ident) if pts.ident is not None else np.broadcast_to(np.arange(N + 1)[:, None], (N + 1, T))
-    at = ident * T + np.arange(T)
-    X, Z = to_rest(np.take(body.cornerT_x, at), np.take(body.cornerT_z, at))  # (P, T)
-    owner, partner = pts.owner, _chain_partner(frames)
-    stiffness = robot.k0 * pts.share
+    x, z, ident = body.low_corners(gamma)
+    if ident is None:
+        ident = np.broadcast_to(np.arange(N + 1)[:, None], (N + 1, T))
+    X, Z = to_rest(x, z)  # (P, T)
+    owner, partner = body.owner, _chain_partner(frames)
+    stiffness = robot.k0 * body.share
     phi = first(frames.pitch) + gamma  # (N, T) world pitch of every link (the travel does not turn it)
 
     events = kinks(rock.boundary, robot.spread)

@@ -154,13 +154,13 @@ def _bridge_at(frames: PlanarBody, cog: np.ndarray, gamma: float, row: int, tan_
     """The lower-hull edge under the CoG's foot seen in the frame of floor angle ``gamma``."""
     from gaitc.dynamics.contact import _bridge
 
-    pts = frames.points(np.array([gamma]), np.array([row]))
+    cx, cz, ident = frames.low_corners(np.array([gamma]), np.array([row]))
     g = cog[row]
     c, s = math.cos(gamma), math.sin(gamma)
-    px, pz = pts.x[0] - g[0], pts.z[0] - g[2]
+    px, pz = cx[:, 0] - g[0], cz[:, 0] - g[2]
     x, z = px * c + pz * s, -px * s + pz * c
-    ia, ib = _bridge(x[None], z[None], np.array([z.min() * tan_slope]))
-    ids = pts.ident[0] if pts.ident is not None else np.arange(x.size)
+    ia, ib = _bridge(x[:, None], z[:, None], np.array([z.min() * tan_slope]))
+    ids = ident[:, 0] if ident is not None else np.arange(x.size)
     return int(ids[ia[0]]), int(ids[ib[0]])
 
 
