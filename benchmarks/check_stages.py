@@ -3,8 +3,9 @@
     python benchmarks/check_stages.py
 
 Prints the median of several runs per stage (limits, forward kinematics, self-collision, line
-budget, the torque estimator, the whole run_checks) and the self-collision cost per (pair x step)
-for chains of 16, 64 and 256 links, showing the O(N^2 T) growth of the pair tests.
+budget, the torque estimator, the whole run_checks) and the self-collision cost for chains of 16,
+64, 256 and 1024 links: per (pair x step), which falls as the broad phase drops the pairs far
+apart, and per (link x step), which stays near flat (the cost grows with the rows that come close).
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ def chain(n: int) -> Profile:
 def collision_scaling() -> None:
     print("self-collision cost (pitch/yaw wave, 400 steps):")
     base = None
-    for n in (16, 64, 256):
+    for n in (16, 64, 256, 1024):
         p = chain(n)
         t = np.arange(400) / 100.0
         k = np.arange(n - 1)
@@ -74,9 +75,10 @@ def collision_scaling() -> None:
         ms = median_ms(lambda p=p, f=f, t=t: check_collisions(p, f.R, f.p, t), runs=3)
         cells = len(nonadjacent_pairs(n)) * len(t)
         ns = 1e6 * ms / cells
+        per_link = 1e6 * ms / (n * len(t))
         base = base or ns
-        print(f"  {n:4d} links: {ms:8.1f} ms, {cells:>9,d} pair-steps, {ns:6.1f} ns per pair-step "
-              f"(x{ns / base:.2f} of 16 links)")
+        print(f"  {n:4d} links: {ms:8.1f} ms, {cells:>11,d} pair-steps, {ns:6.1f} ns per pair-step "
+              f"(x{ns / base:.2f} of 16 links), {per_link:6.0f} ns per link-step")
 
 
 if __name__ == "__main__":

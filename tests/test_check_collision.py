@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 from gaitc.check.collision import box_separation, check_collisions, nonadjacent_pairs, separations
+from gaitc.compiler import compile_gait
 from gaitc.kinematics import link_frames
+from gaitc.model import Controller, Joint, Link, Profile
 from gaitc.profile import load_profile
-from tests.check_support import DEG, chain, rolling
+from tests.check_support import DEG, chain, rolling, servo
 
 
 def rot_z(a: float) -> np.ndarray:
@@ -155,3 +157,185 @@ def test_flapping_and_linear_rolling_are_clear(spatial, alpha, waves):
     findings, near = check_collisions(spatial, f.R, f.p, np.arange(len(q)) / 50.0)
     assert [x.code for x in findings] == ["clearance"]
     assert near.separation > 0.02
+
+
+# --- The whole check against brute force: SAT over every pair at every step -------------------
+
+def _sat_reference(ca, ra, ha, cb, rb, hb) -> float:
+    """The separating-axis figure written out axis by axis: for each of the 15 unit axes n, the
+    gap |n . d| minus both boxes' projected half widths; the largest gap is the separation."""
+    axes = [ra[:, i] for i in range(3)] + [rb[:, j] for j in range(3)]
+    for i in range(3):
+        for j in range(3):
+            n = np.cross(ra[:, i], rb[:, j])
+            if np.linalg.norm(n) > 1e-6:
+                axes.append(n / np.linalg.norm(n))
+    d = cb - ca
+    return max(abs(n @ d) - np.abs(n @ ra) @ ha - np.abs(n @ rb) @ hb for n in axes)
+
+
+def test_box_separation_matches_the_axis_by_axis_figure():
+    rng = np.random.default_rng(11)
+    m = 300
+    ca, cb = rng.uniform(-0.5, 0.5, (m, 3)), rng.uniform(-0.5, 0.5, (m, 3))
+    ra = np.stack([_random_rotation(rng) for _ in range(m)])
+    rb = np.stack([_random_rotation(rng) for _ in range(m)])
+    rb[:50] = ra[:50]  # parallel boxes: edge axes degenerate
+    ha, hb = rng.uniform(0.02, 0.3, (m, 3)), rng.uniform(0.02, 0.3, (m, 3))
+    got = box_separation(ca, ra, ha, cb, rb, hb)
+    want = [_sat_reference(ca[k], ra[k], ha[k], cb[k], rb[k], hb[k]) for k in range(m)]
+    assert got == pytest.approx(want, abs=1e-12)
+    assert (got < 0).sum() > 30 and (got > 0).sum() > 30
+
+
+MARGIN = 1e-5  # m per m of body size (at least 1 m): the documented allowance on sphere gaps
+
+
+def _brute(profile, f):
+    """Reference figures (T, P) for every nonadjacent pair at every step, and first hits (P,):
+    SAT depth where the boxes overlap, else the larger of the SAT bound and the sphere gap."""
+    centres = 0.5 * (f.p[:, :-1] + f.p[:, 1:])
+    T, N = centres.shape[:2]
+    half = 0.5 * np.array([link.size for link in profile.links])
+    radius = np.linalg.norm(half, axis=1)
+    pairs = [(a, b) for a in range(N) for b in range(a + 2, N)]
+    a, b = np.array(pairs).T
+    ti = np.repeat(np.arange(T), len(a))
+    ia, ib = np.tile(a, T), np.tile(b, T)
+    sat = np.concatenate([
+        box_separation(centres[ti[s], ia[s]], f.R[ti[s], ia[s]], half[ia[s]],
+                       centres[ti[s], ib[s]], f.R[ti[s], ib[s]], half[ib[s]])
+        for s in (slice(i, i + 50_000) for i in range(0, len(ti), 50_000))
+    ]).reshape(T, -1)
+    margin = MARGIN * max(1.0, np.abs(centres).max())
+    sphere = np.linalg.norm(centres[:, b] - centres[:, a], axis=2) - radius[a] - radius[b] - margin
+    figure = np.where(sat <= 0, sat, np.maximum(sat, sphere))
+    hit = sat < -1e-6
+    first = np.where(hit.any(axis=0), hit.argmax(axis=0), -1)
+    return pairs, figure, first
+
+
+def _agrees_with_brute_force(profile, f, time=None):
+    """separations and check_collisions against _brute; returns the reference first hits."""
+    pairs, figure, first = _brute(profile, f)
+    got = separations(profile, f.R, f.p)
+    assert got.pairs.tolist() == [list(x) for x in pairs]
+    assert got.first_hit.tolist() == first.tolist()
+    hit = first >= 0
+    # colliding pairs: the exact depth and when it is deepest; every pair: a lower bound
+    assert got.min_separation[hit].tolist() == figure[:, hit].min(axis=0).tolist()
+    assert got.min_index[hit].tolist() == figure[:, hit].argmin(axis=0).tolist()
+    assert np.all(got.min_separation <= figure.min(axis=0) + 1e-6)
+    # the closest pair: the narrow-phase figure of the truly closest pair, at its time
+    k = int(np.argmin(got.min_separation))
+    assert got.min_separation[k] == pytest.approx(figure.min(), abs=1e-6)
+    assert figure[got.min_index[k], k] <= figure.min() + 1e-6  # the pair and time of that figure
+    if np.sum(figure <= figure.min() + 1e-6) == 1:  # no near tie: exactly the reference's
+        assert (got.min_index[k], k) == np.unravel_index(np.argmin(figure), figure.shape)
+    # the findings
+    time = np.arange(len(f.p)) * 0.01 if time is None else time
+    findings, near = check_collisions(profile, f.R, f.p, time)
+    order = sorted(np.flatnonzero(hit), key=lambda k: (first[k], k))
+    if order:
+        assert [x.links for x in findings] == [pairs[k] for k in order]
+        assert [x.time for x in findings] == [time[first[k]] for k in order]
+        assert [x.value for x in findings] == [-figure[:, k].min() for k in order]
+    else:
+        assert [x.code for x in findings] == ["clearance"] and findings[0].links == pairs[k]
+    assert near.links == pairs[k] and near.separation == got.min_separation[k]
+    return first
+
+
+def _body(n: int, rng: np.random.Generator | None = None, cubes: bool = False) -> Profile:
+    """n links, pitch and yaw joints alternating; random link sizes when rng is given (nearly
+    cubes: their bounding spheres are tight where corners meet)."""
+    links = []
+    for k in range(n):
+        length = 0.07 if rng is None else float(rng.uniform(0.05, 0.12))
+        if rng is None:
+            size = (length, 0.033, 0.055)
+        elif cubes:
+            size = (length, 0.9 * length, 0.9 * length)
+        else:
+            size = (length * float(rng.uniform(0.8, 1.0)), float(rng.uniform(0.02, 0.05)),
+                    float(rng.uniform(0.02, 0.06)))
+        links.append(Link(f"l{k}", length, 0.1, size, (1e-5, 1e-5, 1e-5)))
+    joints = tuple(Joint(f"j{k}", "pitch" if k % 2 == 0 else "yaw", servo(), k) for k in range(n - 1))
+    return Profile("test-body", "hand-made", tuple(links), joints, Controller("no-such-protocol", 9600, 30.0))
+
+
+def _random_case(seed: int, cubes: bool = False):
+    """Random sizes, random smooth motions up to 1.4 rad per joint about a random curl of the
+    pitch joints: bodies that curl and cross."""
+    rng = np.random.default_rng(seed)
+    n, T = int(rng.integers(5, 30)), int(rng.integers(1, 120))
+    p = _body(n, rng, cubes)
+    t = np.arange(T)[:, None] / 100.0
+    amp, freq, phase = rng.uniform(0, 1.4, n - 1), rng.uniform(0.1, 2.0, n - 1), rng.uniform(0, 6.3, n - 1)
+    curl = rng.uniform(0.2, 0.9) * (np.arange(n - 1) % 2 == 0)
+    q = amp * np.sin(2 * np.pi * freq * t + phase) + curl
+    return p, link_frames(p, q)
+
+
+RANDOM = range(10)
+
+
+@pytest.mark.parametrize("seed", RANDOM)
+def test_random_bodies_agree_with_brute_force(seed):
+    _agrees_with_brute_force(*_random_case(seed))
+
+
+@pytest.mark.parametrize("seed", range(1000, 1008))
+def test_random_bodies_of_cubes_agree_with_brute_force(seed):
+    _agrees_with_brute_force(*_random_case(seed, cubes=True))
+
+
+def test_random_bodies_cover_collisions_and_clearances():
+    # the reference's own verdicts: the random cases exercise both outcomes
+    hits = [(_brute(*_random_case(seed))[2] >= 0).any() for seed in RANDOM]
+    assert any(hits) and not all(hits)
+
+
+@pytest.mark.parametrize(("n", "bend", "collide"), [(12, 0.5, False), (24, 0.27, True), (40, 0.1, False),
+                                                    (40, 0.2, True)])
+def test_curling_bodies_agree_with_brute_force(n, bend, collide):
+    # every pitch joint bends more and more: the body rolls into a ring, then a spiral whose
+    # head and tail pass over each other (and collide when the turn is tight enough)
+    p = chain(["pitch"] * (n - 1))
+    q = np.linspace(0.0, bend, 90)[:, None] * np.ones(n - 1)
+    first = _agrees_with_brute_force(p, link_frames(p, q))
+    assert (first >= 0).any() == collide
+
+
+def test_a_one_step_fold_is_not_missed():
+    # straight for 60 steps but one, where the body folds in half onto itself: the far pairs
+    # collide at that step only, in the middle of a block of time
+    p = chain(["pitch"] * 31)
+    q = np.zeros((60, 31))
+    q[37, 15] = math.pi - 0.05
+    first = _agrees_with_brute_force(p, link_frames(p, q))
+    assert (first == 37).sum() > 10 and set(first.tolist()) == {-1, 37}
+
+
+def test_long_waving_chain_agrees_with_brute_force():
+    # 96 links: the pairs far along the chain are dropped by the broad phase, whose per-step
+    # turning onto each block's middle step matters for so long a body
+    n = 96
+    p = _body(n)
+    t = np.arange(45)[:, None] / 100.0
+    q = 0.4 * np.sin(2 * np.pi * (0.5 * t + np.arange(n - 1) / 8.0)) + 0.08
+    _agrees_with_brute_force(p, link_frames(p, q))
+
+
+def test_curved_rolling_counter_example_agrees_with_brute_force():
+    traj, profile = compile_gait("curved-rolling")
+    f = link_frames(profile, traj.angles)
+    first = _agrees_with_brute_force(profile, f, traj.time)
+    assert first[[a == 0 and b == 8 for a, b in nonadjacent_pairs(9)]] >= 0
+
+
+def test_chapter_wave_agrees_with_brute_force():
+    traj, profile = compile_gait("sim16-wave")
+    f = link_frames(profile, traj.angles[::4])
+    first = _agrees_with_brute_force(profile, f, traj.time[::4])
+    assert (first < 0).all()
