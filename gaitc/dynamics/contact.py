@@ -120,13 +120,15 @@ class PlanarBody:
             self.share = np.repeat(self.hx, 2)
             # cos and sin of the links' pitch: the rotation matrices hold them (R = Rot_y(pitch))
             self.cT, self.sT = first(frames.R[..., 0, 0].T), first(frames.R[..., 0, 2].T)
-            c, s, cx, cz = self.cT, self.sT, first(self.cx.T), first(self.cz.T)
+            self.cxT, self.czT = first(self.cx.T), first(self.cz.T)
+            c, s, cx, cz = self.cT, self.sT, self.cxT, self.czT
             hx, hz = self.hx[:, None], self.hz[:, None]
             self.cornerT_x = self._corners(cx, hx * c, hz * s)
             self.cornerT_z = self._corners(cz, -hx * s, hz * c)
         else:
             self.owner, self.share = chain_shares(frames.lengths)
             self.cornerT_x, self.cornerT_z = first(self.px.T), first(self.pz.T)
+            self.cxT, self.czT = first(self.cx.T), first(self.cz.T)
         self._base = 4 * np.arange(N)
 
     @staticmethod

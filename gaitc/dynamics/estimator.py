@@ -43,6 +43,7 @@ from gaitc.dynamics.contact import (
 from gaitc.dynamics.environment import Environment
 from gaitc.dynamics.newton_euler import (
     angular_velocity,
+    deliver,
     derivative,
     impulse,
     kinks,
@@ -50,6 +51,7 @@ from gaitc.dynamics.newton_euler import (
     momentum_rate,
     planar_sweep,
     second_derivative,
+    spikes,
     sweep,
 )
 from gaitc.dynamics.normals import Chain, split_normals, split_planar
@@ -402,7 +404,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     def first(a: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(a.T)
 
-    com_x, com_z = to_rest(first(body.cx), first(body.cz))  # (N, T)
+    com_x, com_z = to_rest(body.cxT, body.czT)  # (N, T)
     jx, jz = to_rest(first(body.px[:, 1:-1]), first(body.pz[:, 1:-1]))  # (J, T)
     x, z, ident = body.low_corners(gamma)
     if ident is None:
@@ -439,7 +441,8 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         return sup, fr.chapter_line(sup.normal, u, V, Fx, env.friction)
 
     # pass A: the smooth part of the rest motion, its normal forces and the travel they allow
-    smooth = impulse(raw.T, events, None).T
+    smooth_t, excess = spikes(raw.T, events)
+    smooth = smooth_t.T
     split, (_, _, _, Fx, Fz, _) = normals(smooth[:N], smooth[N:2 * N], smooth[2 * N:])
     along = _planar_along_curve(frames, phi, com_x, com_z, dt) if model == "chapter" else None
     _, sol = friction(split, Fx, along)
@@ -453,7 +456,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     windows = _windows(events, pairs, ident, split.normal, robot, points_first=True,
                        corners=4 if body.boxed else 0, owner=owner)
     per_column = [[(*w[:3], np.tile(w[3], 3)) if len(w) > 3 else w for w in parts] for parts in windows]
-    full = impulse(raw.T, events, per_column).T
+    full = deliver(smooth_t, excess, per_column).T
     whole = [[w for w in parts if len(w) == 3] for parts in windows]  # the travel moves every link alike
     ax = full[:N] + impulse(second_derivative(travel[:, None], dt), events, whole)[:, 0]
     az, alpha = full[N:2 * N], full[2 * N:]

@@ -150,13 +150,19 @@ def impulse(acc: np.ndarray, events: list[tuple[int, int]],
     each column (the rebound of the links beyond the supports, see ``estimator._windows``). Without
     ``windows`` the spikes are only removed (the smooth part of the motion).
     """
+    smooth, excess = spikes(acc, events)
+    return smooth if windows is None else deliver(smooth, excess, windows)
+
+
+def spikes(acc: np.ndarray, events: list[tuple[int, int]]) -> tuple[np.ndarray, np.ndarray]:
+    """``impulse`` in two steps, first: the motion without its kinks' spikes (T, ...) and each
+    kink's impulse rate (E, ...) (the spike's integral per sample)."""
     out = np.array(acc, dtype=float, copy=True)
+    excess = np.zeros((len(events), *out.shape[1:]))
     if not events:
-        return out
-    T = out.shape[0]
+        return out, excess
     ev = np.array(events)
     single = ev[:, 0] == ev[:, 1]
-    excess = np.zeros((len(events), *out.shape[1:]))
     # single-sample kinks, all at once: span k-1, k between anchors k-2 and k+1
     k = ev[single, 0]
     if k.size:
@@ -172,12 +178,19 @@ def impulse(acc: np.ndarray, events: list[tuple[int, int]],
         smooth = acc[lo] + f * (acc[hi] - acc[lo])
         excess[i] = (acc[span] - smooth).sum(axis=0)
         out[span] = smooth
-    if windows is not None:
-        for i, parts in enumerate(windows):
-            for w0, w1, share, *cols in parts:
-                w0 = min(max(int(w0), 0), T - 1)
-                w1 = min(max(int(w1), w0 + 1), T)
-                out[w0:w1] += excess[i] * (share / (w1 - w0)) * (cols[0] if cols else 1.0)
+    return out, excess
+
+
+def deliver(smooth: np.ndarray, excess: np.ndarray, windows: list[list[tuple]]) -> np.ndarray:
+    """``impulse`` in two steps, second: ``spikes``' smooth motion with each kink's impulse
+    ``excess[i]`` delivered over its ``windows[i]`` (a new array)."""
+    out = smooth.copy()
+    T = out.shape[0]
+    for i, parts in enumerate(windows):
+        for w0, w1, share, *cols in parts:
+            w0 = min(max(int(w0), 0), T - 1)
+            w1 = min(max(int(w1), w0 + 1), T)
+            out[w0:w1] += excess[i] * (share / (w1 - w0)) * (cols[0] if cols else 1.0)
     return out
 
 
