@@ -745,13 +745,15 @@ def _schur(Y, E0, E1, Xk, valid, two, e0, e1):
 def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
                  moment: np.ndarray, chain: Chain | None, links: int, reach: float,
                  active: np.ndarray | None = None, iterations: int = 40, like: Split | None = None,
-                 points_first: bool = False) -> Split:
+                 points_first: bool = False, fallback: bool = True) -> Split:
     """``split_normals`` for a planar body (Y = 0, pitch axes): the same forces, faster.
 
     X, Z (T, P) m rest coordinates; moment (T,) N m the needed sum N X; others as split_normals.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
     points_first: X, Z, active (P, T), the chain's X, tau0 (J, T) and ay (J,), and the split's
     normal, active (P, T) and torque (J, T) in that layout too (no transposes).
+    fallback: finish the instants still unsettled after ``iterations`` rounds with the primal
+    method (False: leave them as they are -- a warm start needs no more).
     """
     T, Pn = X.shape[::-1] if points_first else X.shape
     if links > ELASTIC_LINKS:
@@ -769,8 +771,9 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
                                                   chain.compliance, chain.tau0[sub])
             Xs, Zs = X[sub], Z[sub]
             guess = Zs < Zs.min(axis=1, keepdims=True) + 10 * FLOOR_SINK
+        # (two rounds suffice for a start: the full set's first round corrects the rest)
         first = split_planar(Xs, Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, guess,
-                             points_first=points_first)
+                             points_first=points_first, iterations=2, fallback=False)
         near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
         active = first.active[:, near] if points_first else first.active[near]
     prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem,
@@ -853,7 +856,7 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     unbalanced[~loaded, 1] = -moment[~loaded]
     floor = np.zeros((T, 3))
     floor[:, :2] = lam.T
-    if todo.size:  # the few left unsettled: the general method's primal fallback
+    if todo.size and fallback:  # the few left unsettled: the general method's primal fallback
         target = np.zeros((T, 3))
         target[:, 0] = np.maximum(load, 0.0)
         target[:, 1] = moment
