@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import textwrap
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 from click.testing import CliRunner
 
 from gaitc.cli import cli, main
+from gaitc.model import Profile
+from gaitc.trajectory import JointInfo, Provenance, Trajectory
 
 
 def write(tmp_path: Path, name: str, text: str) -> Path:
@@ -56,3 +60,15 @@ class _Entry:
 
 
 __all__ = ["cli", "profile_yaml", "run_cli", "write"]
+
+
+def with_controller(profile: Profile, **controller) -> Profile:
+    """``profile`` with some controller settings replaced."""
+    return replace(profile, controller=replace(profile.controller, **controller))
+
+
+def trajectory_of(profile: Profile, angles: np.ndarray, rate: float) -> Trajectory:
+    """A Trajectory of ``angles`` (T, J) rad at ``rate`` Hz for ``profile``'s joints."""
+    t = np.arange(len(angles)) / rate
+    return Trajectory(t, angles, tuple(JointInfo(j.name, j.axis) for j in profile.joints), rate,
+                      Provenance("test", "", profile.name, ""))

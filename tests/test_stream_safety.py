@@ -11,22 +11,12 @@ import pytest
 from gaitc.errors import ViolationError
 from gaitc.profile import load_profile
 from gaitc.stream import safety, session
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from tests.helpers import trajectory_of, with_controller
 
 
 @pytest.fixture(scope="module")
 def spatial():
     return load_profile("chen2007-spatial")
-
-
-def _with(profile, **controller):
-    return replace(profile, controller=replace(profile.controller, **controller))
-
-
-def _traj(profile, angles: np.ndarray, rate: float) -> Trajectory:
-    t = np.arange(len(angles)) / rate
-    return Trajectory(t, angles, tuple(JointInfo(j.name, j.axis) for j in profile.joints), rate,
-                      Provenance("test", "", profile.name, ""))
 
 
 def test_slow_move_respects_half_of_max_speed(spatial) -> None:
@@ -70,7 +60,7 @@ def test_end_and_stop_states(spatial) -> None:
     last = np.full(8, 0.4)
     assert safety.end_frames(last, spatial, 50).shape == (0, 8)  # hold: nothing more
     np.testing.assert_array_equal(safety.stop_frames(last, spatial, 50), last[None, :])  # hold: again
-    home = _with(spatial, end="home")
+    home = with_controller(spatial, end="home")
     frames = safety.end_frames(last, home, 50)
     np.testing.assert_array_equal(frames[-1], np.zeros(8))
     assert len(frames) > 3
@@ -87,10 +77,10 @@ def test_torque_packets_only_for_bus_servos(spatial) -> None:
 
 
 def test_plan_segments_and_units(spatial) -> None:
-    prof = _with(spatial, protocol="maestro", baud=115200, rate=50.0)
+    prof = with_controller(spatial, protocol="maestro", baud=115200, rate=50.0)
     rate = 50.0
     angles = np.tile(np.linspace(0.1, 0.5, 8), (25, 1))
-    plan = session.build_plan(_traj(prof, angles, rate), prof, loops=2)
+    plan = session.build_plan(trajectory_of(prof, angles, rate), prof, loops=2)
     names = [s[0] for s in plan.segments]
     assert names == ["approach", "gait", "join", "gait", "end"]
     assert plan.count("gait") == 50 and plan.count("join") == 0  # start == end: no join needed
@@ -102,10 +92,10 @@ def test_plan_segments_and_units(spatial) -> None:
 
 
 def test_plan_refuses_out_of_range_unless_forced(spatial) -> None:
-    prof = _with(spatial, protocol="maestro", baud=115200, rate=50.0)
+    prof = with_controller(spatial, protocol="maestro", baud=115200, rate=50.0)
     angles = np.zeros((10, 8))
     angles[5, 2] = 2.0  # beyond +90 deg
-    traj = _traj(prof, angles, 50.0)
+    traj = trajectory_of(prof, angles, 50.0)
     with pytest.raises(ViolationError):
         session.build_plan(traj, prof)
     plan = session.build_plan(traj, prof, force=True)
@@ -118,7 +108,7 @@ def test_line_budget_names_the_highest_rate(spatial) -> None:
         session.check_line_budget(spatial, 41.0)
     session.check_line_budget(spatial, 40.0)  # exactly the line rate fits
     # verify queries take their share of a Maestro line: 1-byte query + 2-byte reply every 0.2 s
-    maestro = _with(spatial, protocol="maestro", baud=9600)
+    maestro = with_controller(spatial, protocol="maestro", baud=9600)
     session.check_line_budget(maestro, 30.0)  # 8 x Set Target = 32 B x 30 Hz = 960 B/s: exactly full
     with pytest.raises(ViolationError, match=r"at most 29\.53 frames/s.*with --verify"):
         session.check_line_budget(maestro, 30.0, verify=True)  # (960 - 15) / 32 = 29.53

@@ -14,7 +14,6 @@ import json
 import re
 import signal
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,7 @@ from gaitc.profile import load_profile
 from gaitc.stream import safety, session
 from gaitc.stream.progress import Progress
 from gaitc.stream.transport import TransportError
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from tests.helpers import trajectory_of, with_controller
 from tests.test_stream_e2e import (
     Emulator,
     assert_within_range,
@@ -90,16 +89,6 @@ def spatial():
     return load_profile("chen2007-spatial")
 
 
-def _with(profile, **controller):
-    return replace(profile, controller=replace(profile.controller, **controller))
-
-
-def _traj(profile, angles: np.ndarray, rate: float) -> Trajectory:
-    t = np.arange(len(angles)) / rate
-    return Trajectory(t, angles, tuple(JointInfo(j.name, j.axis) for j in profile.joints), rate,
-                      Provenance("test", "", profile.name, ""))
-
-
 class Recorder:
     """A line that keeps every write; ``vanish_at``: the write (0-based) at which the port goes away."""
 
@@ -128,7 +117,7 @@ class Recorder:
 
 def _plan(profile, frames: int = 12, rate: float = 200.0):
     angles = np.tile(np.linspace(0.05, 0.2, len(profile.joints)), (frames, 1))
-    return session.build_plan(_traj(profile, angles, rate), profile)
+    return session.build_plan(trajectory_of(profile, angles, rate), profile)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -160,16 +149,16 @@ def _crc7(data: bytes) -> int:
 
 
 def test_rc_controllers_pulses_off(spatial) -> None:
-    maestro = _with(spatial, protocol="maestro", baud=115200)
+    maestro = with_controller(spatial, protocol="maestro", baud=115200)
     assert safety.torque_packets(maestro, False) == [bytes([0x84, ch, 0, 0]) for ch in range(8)]
     assert safety.torque_packets(maestro, True) == []  # the first frame switches the pulses on
-    pololu = _with(spatial, protocol="pololu", baud=115200, device=12, crc=True)
+    pololu = with_controller(spatial, protocol="pololu", baud=115200, device=12, crc=True)
     want = [bytes([0xAA, 0x0C, 0x04, ch, 0, 0]) for ch in range(8)]
     assert safety.torque_packets(pololu, False) == [w + bytes([_crc7(w)]) for w in want]
-    ssc = _with(spatial, protocol="ssc32", baud=115200)
+    ssc = with_controller(spatial, protocol="ssc32", baud=115200)
     assert safety.torque_packets(ssc, False) == [b"#0P0#1P0#2P0#3P0#4P0#5P0#6P0#7P0\r"]
     assert safety.torque_packets(ssc, True) == []
-    assert safety.torque_packets(_with(spatial, protocol="mini-ssc"), False) == []  # no way to stop
+    assert safety.torque_packets(with_controller(spatial, protocol="mini-ssc"), False) == []  # no way to stop
 
 
 # --------------------------------------------------------------------------------------------------
@@ -221,7 +210,7 @@ def test_a_vanished_port_gets_nothing_more(lx16a) -> None:
 
 @pytest.mark.parametrize("protocol", ["maestro", "pololu", "ssc32"])
 def test_rc_controllers_switch_pulses_off_after_the_last_frame(spatial, protocol: str) -> None:
-    profile = _with(spatial, protocol=protocol, baud=115200, torque_after="off")
+    profile = with_controller(spatial, protocol=protocol, baud=115200, torque_after="off")
     plan = _plan(profile)
     line = Recorder()
     result = session.run_stream(plan, line)
@@ -232,7 +221,7 @@ def test_rc_controllers_switch_pulses_off_after_the_last_frame(spatial, protocol
 
 
 def test_mini_ssc_says_it_keeps_holding(spatial) -> None:
-    profile = _with(spatial, torque_after="off", rate=30.0)
+    profile = with_controller(spatial, torque_after="off", rate=30.0)
     plan = _plan(profile, rate=30.0)
     line = Recorder()
     out = io.StringIO()
