@@ -222,3 +222,49 @@ def test_the_bar_crossing_roll_at_1000_hz_stays_bounded():
         assert np.all(np.isfinite(est.torque)) and np.all(np.isfinite(need))
         peaks.append(est.peak_torque.max())
     assert peaks[1] < max(3.0 * peaks[0], 2.0)
+
+
+# spatial gaits around their falls and landings (where the rolled rest changes support): the bar-crossing
+# roll onto its side and its fall back, sidewinding rolling over, sidewinding on the dynamixel snake
+SPATIAL_EVENTS = [("bar-crossing", None, 10.3, 11.1), ("bar-crossing", None, 24.2, 25.0),
+                  ("sidewinding", None, 1.5, 3.0), ("sidewinding", "dynamixel-x-snake", 5.0, 6.0)]
+
+
+@pytest.mark.parametrize(("gait", "profile", "start", "end"), SPATIAL_EVENTS)
+def test_spatial_gaits_give_the_same_sustained_peaks_from_100_to_1000_hz(gait, profile, start, end):
+    # the same motion sampled at 100 ... 1000 Hz: falls start from the edge or corner the CoG's foot
+    # crossed, landings go on from where the fall put the body, so no rest jumps within a sample
+    # (the earlier version: up to 75 % of the largest peak apart between rates here)
+    from gaitc.compiler import compile_gait
+
+    peaks = {}
+    for rate in (100.0, 200.0, 500.0, 1000.0):
+        traj, prof = compile_gait(gait, profile, rate=rate)
+        sel = (traj.time >= start - 1e-9) & (traj.time <= end + 1e-9)
+        piece = trajectory(prof, traj.time[sel] - traj.time[sel][0], traj.angles[sel])
+        peaks[rate] = estimate(piece, prof, Environment(0.3)).peak_torque
+    ref = peaks[1000.0]
+    assert ref.max() > 0.3  # the piece does load the body
+    for rate, p in peaks.items():
+        assert np.abs(p - ref).max() <= 0.1 * ref.max(), (rate, np.round(p, 3), np.round(ref, 3))
+
+
+def test_an_unbalanced_load_is_taken_up_by_the_whole_body():
+    # the force and moment the floor cannot give change the body's rigid motion: spread over the
+    # links by mass and inertia they add up to the residual exactly (checked against the sums here)
+    from gaitc.dynamics.estimator import _unbalanced
+
+    prof = make_profile(["pitch", "yaw"] * 3, length=[0.14] + [0.07] * 6, mass=[0.2] + [0.1] * 6)
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-0.6, 0.6, size=(5, 6))
+    world = link_frames(prof, q)
+    inertia = np.array([link.inertia for link in prof.links], dtype=float).reshape(-1, 3)
+    residual = rng.normal(size=(5, 6))
+    ref = world.cog
+    df, dm = _unbalanced(world, inertia, residual, ref)
+    assert np.allclose(df.sum(axis=1), residual[:, :3])
+    assert np.allclose(dm.sum(axis=1), residual[:, 3:])
+    # a pure force moves every link alike: each carries its mass share
+    df, dm = _unbalanced(world, inertia, np.concatenate([residual[:, :3], np.zeros((5, 3))], axis=1), ref)
+    share = np.array([link.mass for link in prof.links]) / sum(link.mass for link in prof.links)
+    assert np.allclose(df, share[None, :, None] * residual[:, None, :3])

@@ -502,13 +502,28 @@ def rest_spatial(points: Points, cog: np.ndarray, block: int = 32) -> SpatialRes
     down = np.zeros((T, 3))
     which = np.zeros(T, dtype=int)
     sets: list[np.ndarray] = []
-    d = np.array([0.0, 0.0, -1.0])
-    t = 0
+    rest_run(W, 0, np.array([0.0, 0.0, -1.0]), down, which, sets, block)
+    height = np.einsum("tpi,ti->tp", W, down).max(axis=1)
+    return SpatialRest(-down, height, sets, which)
+
+
+def rest_run(W: np.ndarray, t: int, d: np.ndarray, down: np.ndarray, which: np.ndarray, sets: list[np.ndarray],
+             block: int = 32, rejoin: bool = False) -> int:
+    """Roll to rest at sample ``t`` from down-direction ``d`` (3,) and carry the support polygon
+    forward, rolling on wherever it fails; writes ``down`` (T, 3), ``which`` (T,) and appends to
+    ``sets`` in place. W: (T, P, 3) contact points relative to the CoG.
+
+    rejoin: the arrays already hold a rest; stop where the new one coincides with it (same
+    support polygon and normal), from where on it is the same. Returns the sample it stopped at.
+    """
+    T = W.shape[0]
     while t < T:
         d, S = _roll_to_rest(W[t], d)
         b1, b2 = _basis(d)
         w2 = np.stack([W[t, S] @ b1, W[t, S] @ b2], axis=1)
         support = S[_hull2d(w2)]
+        if rejoin and np.array_equal(support, sets[which[t]]) and np.abs(down[t] - d).max() <= 1e-9:
+            return t
         sets.append(support)
         which[t] = len(sets) - 1
         down[t] = d
@@ -516,6 +531,18 @@ def rest_spatial(points: Points, cog: np.ndarray, block: int = 32) -> SpatialRes
         while t < T:
             n, ok = _carry(W[t:t + block], d, support)
             good = int(np.argmin(ok)) if not ok.all() else len(ok)
+            if rejoin and good:
+                old = which[t:t + good]
+                same = np.zeros(good, dtype=bool)
+                for i in np.unique(old):
+                    if np.array_equal(support, sets[i]):
+                        same |= old == i
+                same &= np.abs(down[t:t + good] - n[:good]).max(axis=1) <= 1e-9
+                if same.any():
+                    stop = int(np.argmax(same))
+                    down[t:t + stop] = n[:stop]
+                    which[t:t + stop] = len(sets) - 1
+                    return t + stop
             down[t:t + good] = n[:good]
             which[t:t + good] = len(sets) - 1
             t += good
@@ -524,8 +551,7 @@ def rest_spatial(points: Points, cog: np.ndarray, block: int = 32) -> SpatialRes
                 # just touched (or a foot that just left) is a small step from there
                 d = down[t - 1]
                 break
-    height = np.einsum("tpi,ti->tp", W, down).max(axis=1)
-    return SpatialRest(-down, height, sets, which)
+    return T
 
 
 def carried_normal(points: Points, cog: np.ndarray, rows: np.ndarray, support: np.ndarray,

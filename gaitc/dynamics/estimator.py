@@ -832,12 +832,38 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
         ext_m[:, 0] += cross(arm_head, pull) + couple
     residual = np.concatenate([need_f - ext_f.sum(axis=1), need_m - ext_m.sum(axis=1)], axis=1)
     f, mom = link_loads(world, a, hdot, env.gravity, ext_f, ext_m, wcog)
-    head = sweep(world, f, mom, wcog, side="head")
     tail = sweep(world, f, mom, wcog, side="tail")
+    # what the contact could not balance changes the body's rigid motion, link by link as inertia
+    df, dm = _unbalanced(world, robot.inertia, residual, wcog)
+    both = sweep(world, f - df, mom - dm, wcog, side="head")
     moment_origin = ext_m + cross(np.broadcast_to(wcog[:, None, :], ext_f.shape), ext_f)
     normal = _to_links(split.normal, owner, partner, N)
-    return _Outcome(0.5 * (head.torque + tail.torque), tail.torque, wcog, sol, pull, residual, normal,
+    return _Outcome(both.torque, tail.torque, wcog, sol, pull, residual, normal,
                     lambda: (ext_f, moment_origin, world))
+
+
+def _unbalanced(world: Frames, inertia: np.ndarray, residual: np.ndarray,
+                ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T, N, 3) force and moment about ``ref`` per link of a rigid-body motion change that takes up
+    ``residual`` (T, 6): the force and moment (about ``ref``, the CoG) the floor could not give.
+
+    The body then accelerates by ``R_f / M`` and turns by ``alpha = I_G^-1 R_m``: each link carries
+    ``m_k (R_f / M + alpha x r_k)`` and ``r_k x that + I_k alpha``. The head and tail sweeps then agree,
+    instead of the missing load being put half at each end of the chain (which loads the end joints
+    with the whole body's imbalance).
+    """
+    m = world.masses
+    r = world.com - ref[:, None, :]
+    R = world.R
+    inert = ((R * inertia[None, :, None, :]) @ np.swapaxes(R, 2, 3)).sum(axis=1)
+    rr = np.einsum("tki,tkj->tij", r * m[None, :, None], r)
+    I_G = inert + np.trace(rr, axis1=1, axis2=2)[:, None, None] * np.eye(3) - rr
+    I_G += np.eye(3) * 1e-12 * (1.0 + np.abs(I_G).max(axis=(1, 2)))[:, None, None]
+    alpha = np.linalg.solve(I_G, residual[:, 3:, None])[..., 0]
+    force = m[None, :, None] * (residual[:, None, :3] / m.sum() + cross(np.broadcast_to(alpha[:, None, :], r.shape), r))
+    a_link = np.einsum("tkji,tj->tki", R, alpha)  # alpha in each link's frame
+    Ia = np.einsum("tkij,tkj->tki", R, inertia[None] * a_link)
+    return force, cross(r, force) + Ia
 
 
 def _spatial_point_velocity(allpos: np.ndarray, ident: np.ndarray, sup: _Supports, dt: float) -> np.ndarray:

@@ -50,7 +50,9 @@ _LAND_TOL = 1e-9
 class Fall:
     """One fall: from time ``start`` (s) pivoting on ``pivot`` (material point) to the sample
     ``landed`` (index of the first sample resting again), over samples ``first`` .. landed - 1;
-    ``angle`` rad turned and ``speed`` rad/s at landing."""
+    ``angle`` rad turned and ``speed`` rad/s at landing. Spatial falls also give ``normal`` (3,), the
+    floor's upward normal in the body frame at the landing sample, ``pivots`` (the edge or corner
+    pivoted on) and ``touched``, the point that reached the floor (-1: none)."""
 
     start: float
     first: int
@@ -58,6 +60,9 @@ class Fall:
     pivot: int
     angle: float
     speed: float
+    normal: np.ndarray | None = None
+    pivots: tuple[int, ...] = ()
+    touched: int = -1
 
 
 @dataclass(frozen=True)
@@ -429,10 +434,15 @@ def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def rock_spatial(frames: Frames, points, rest, gravity: np.ndarray, inertia: np.ndarray, dt: float) -> SpatialRocking:
     """The spatial rest (``contact.SpatialRest`` of ``points``) with its tips replaced by falls.
 
+    A fall lands on its pivot and the point that touched; where the CoG's foot is outside that
+    support too, the body falls on over it (from rest: the landing stopped it). Where it lies
+    still, the rest is rolled again from the landed pose until it rejoins the one found before
+    (the shape has changed during the fall: the old rest would make the body jump there).
+
     gravity: (3,) m/s^2 floor frame (only its component along the floor normal drives a fall);
     inertia: (N, 3) kg m^2 each link's principal moments about its CoM.
     """
-    from gaitc.dynamics.contact import carried_normal
+    from gaitc.dynamics.contact import _roll_to_rest, carried_normal, rest_run
 
     T = frames.samples
     up = rest.up.copy()
@@ -440,72 +450,148 @@ def rock_spatial(frames: Frames, points, rest, gravity: np.ndarray, inertia: np.
     boundary = np.zeros(T, dtype=bool)
     falling = np.zeros(T, dtype=bool)
     falls: list[Fall] = []
-    width = max(len(s) for s in rest.sets)
-    supports = np.full((T, width), -1, dtype=np.int64)
-    for i, s in enumerate(rest.sets):
-        rows = rest.which == i
-        supports[np.ix_(rows, np.arange(len(s)))] = s
     if T < 2:
-        return SpatialRocking(up, height, boundary, falling, falls, supports)
-    which = rest.which
-    changed = np.flatnonzero(which[1:] != which[:-1]) + 1
-    tips = []
-    for k in changed:
-        old = rest.sets[which[k - 1]]
-        n_c = carried_normal(points, frames.cog, np.array([k]), old, rest.up[k - 1])[0]
-        if float(_angle(n_c, rest.up[k])) > TIP_ANGLE:
-            tips.append(k)
-        else:
-            boundary[k] = True
+        return SpatialRocking(up, height, boundary, falling, falls, _support_table(rest.sets, rest.which))
+    cog = frames.cog
+    down = -rest.up  # the rest, re-rolled after every landing from where the fall put the body
+    which = rest.which.copy()
+    sets = list(rest.sets)
     g_n = abs(float(gravity[2]))
     M = float(frames.masses.sum())
     W = np.stack([points.x, points.y, points.z], axis=-1)
-    busy = 0
-    for k in tips:
-        if k < busy:
+    Wc = W - cog[:, None, :]
+    pivots: list[tuple[int, int, int]] = []
+    k = 1
+    while k < T:
+        nxt = np.flatnonzero(which[k:] != which[k - 1:-1])
+        if nxt.size == 0:
+            break
+        k += int(nxt[0])
+        old = sets[which[k - 1]]
+        n_c = carried_normal(points, cog, np.array([k]), old, -down[k - 1])[0]
+        if float(_angle(n_c, -down[k])) <= TIP_ANGLE:
+            boundary[k] = True
+            k += 1
             continue
-        fall = _fall_spatial(frames, points, W, rest, k, M, g_n, inertia, dt, up, height)
+        fall = _fall_spatial(frames, points, W, old, sets[which[k]], -down[k - 1], -down[k], k, M, g_n, inertia,
+                             dt, up, height)
         if fall is None:
             boundary[k] = True
+            k += 1
             continue
-        falls.append(fall)
-        falling[fall.first:fall.landed] = True
-        boundary[fall.first:fall.landed] = False
-        supports[fall.first:fall.landed] = -1
-        supports[fall.first:fall.landed, 0] = fall.pivot
-        if fall.landed < T:
-            boundary[fall.landed] = True
-        busy = fall.landed
+        j = _record(fall, falls, falling, boundary, pivots)
+        resume = fall.normal  # where the rest goes on from
+        while j < T and fall.touched >= 0:
+            # landed on the pivot and the point that touched: if the CoG's foot is outside that
+            # support too, the body falls on over it (from rest: the landing stops it)
+            z = (W[j] - W[j, fall.pivots[0]]) @ fall.normal
+            land = np.union1d(np.array(fall.pivots), np.flatnonzero(z < -_LAND_TOL))
+            n_l = carried_normal(points, cog, np.array([j]), land, fall.normal)[0]
+            resume = n_l
+            if not _pivot(Wc[j], land, n_l):
+                break
+            d_roll, S_roll = _roll_to_rest(Wc[j], -fall.normal)
+            again = _fall_spatial(frames, points, W, land, S_roll, fall.normal, -d_roll, j, M, g_n, inertia,
+                                  dt, up, height)
+            if again is None:
+                break
+            fall = again
+            resume = fall.normal
+            j = _record(fall, falls, falling, boundary, pivots)
+            boundary[fall.first] = True  # the landing it falls on from
+        if j < T:
+            boundary[j] = True
+            # the body lies where the fall left it: the rest goes on from there, not from a rest
+            # found before the fall (its shape has changed meanwhile)
+            stop = rest_run(Wc, j, -resume, down, which, sets, rejoin=True)
+            up[j:stop] = -down[j:stop]
+            height[j:stop] = np.einsum("tpi,ti->tp", Wc[j:stop], down[j:stop]).max(axis=1)
+        k = j + 1
+    supports = _support_table(sets, which)
+    for first, landed, pivot in pivots:
+        supports[first:landed] = -1
+        supports[first:landed, 0] = pivot
     return SpatialRocking(up, height, boundary, falling, falls, supports)
 
 
-def _fall_spatial(frames: Frames, points, W: np.ndarray, rest, k: int, M: float, g_n: float,
-                  inertia: np.ndarray, dt: float, up: np.ndarray, height: np.ndarray) -> Fall | None:
+def _record(fall: Fall, falls: list[Fall], falling: np.ndarray, boundary: np.ndarray,
+            pivots: list[tuple[int, int, int]]) -> int:
+    falls.append(fall)
+    falling[fall.first:fall.landed] = True
+    boundary[fall.first:fall.landed] = False
+    pivots.append((fall.first, fall.landed, fall.pivot))
+    return fall.landed
+
+
+def _support_table(sets: list[np.ndarray], which: np.ndarray) -> np.ndarray:
+    """(T, S) the support points of ``sets[which]`` at every sample, -1 padding."""
+    width = max(len(s) for s in sets)
+    table = np.full((len(sets), width), -1, dtype=np.int64)
+    for i, s in enumerate(sets):
+        table[i, :len(s)] = s
+    return table[which]
+
+
+def _pivot(W: np.ndarray, old: np.ndarray, up: np.ndarray) -> list[int]:
+    """The support points (indices into W (P, 3), relative to the CoG) of the old polygon's edge
+    or corner nearest the CoG's foot on the floor of upward normal ``up``; [] if the foot is inside."""
+    from gaitc.dynamics.contact import _basis, _closest_on_polygon, _hull2d
+
+    b1, b2 = _basis(-up)
+    S = W[old]
+    poly = np.stack([S @ b1, S @ b2], axis=1)
+    hull = _hull2d(poly)
+    _, feat, inside = _closest_on_polygon(poly[hull])
+    return [] if inside else [int(old[hull[f]]) for f in feat]
+
+
+def _fall_spatial(frames: Frames, points, W: np.ndarray, old: np.ndarray, new: np.ndarray, up0: np.ndarray,
+                  up1: np.ndarray, k: int, M: float, g_n: float, inertia: np.ndarray, dt: float, up: np.ndarray,
+                  height: np.ndarray) -> Fall | None:
     """Simulate the fall the spatial rest's jump between samples k-1 and k stands for; writes
     ``up``/``height`` (samples k .. landed - 1).
 
-    The body pivots about the supports the old and new polygons share (an edge or a point), the
-    floor normal turning about that axis, until another point reaches the floor: it has landed,
-    and the rest (which by then rests on that point) takes over.
+    The body pivots about the edge or corner of the old polygon that its CoG's foot has crossed
+    (where instead a point has pushed through the old floor plane, the foot still inside, about
+    the supports the old and new polygons share), the floor normal turning about that axis, until
+    another point reaches the floor: it has landed (``rock_spatial`` goes on from there).
     """
     from gaitc.dynamics.contact import carried_normal
 
     T = frames.samples
-    old = rest.sets[rest.which[k - 1]]
-    new = rest.sets[rest.which[k]]
     cog = frames.cog
-    shared = [int(p) for p in old if p in set(int(q) for q in new)]
-    if not shared:
-        centre = W[k, new].mean(axis=0)
-        shared = [int(old[np.argmin(np.linalg.norm(W[k, old] - centre, axis=1))])]
-    n_k = carried_normal(points, cog, np.array([k]), old, rest.up[k - 1])[0]
-    axis0 = np.cross(n_k, rest.up[k])
+    n_k = carried_normal(points, cog, np.array([k]), old, up0)[0]
+    axis0 = np.cross(n_k, up1)
     if np.linalg.norm(axis0) < 1e-12:
         return None
-    state = {"pivots": shared, "hint": axis0 / np.linalg.norm(axis0)}
+    state = {"pivots": _pivot(W[k] - cog[k], old, n_k), "hint": axis0 / np.linalg.norm(axis0)}
+    if state["pivots"]:
+        # the body tips over the edge or corner its CoG's foot has crossed, the CoG falling away
+        piv = state["pivots"]
+        r = cog[k] - W[k, piv[0]]
+        hint = np.cross(r - (r @ n_k) * n_k, n_k) if len(piv) == 1 else W[k, piv[-1]] - W[k, piv[0]]
+        hint -= (hint @ n_k) * n_k
+        if np.linalg.norm(hint) > 1e-12:
+            hint /= np.linalg.norm(hint)
+            # the edge's sense: the CoG (outside it) falls away from the polygon, V decreasing
+            state["hint"] = hint if float(np.cross(hint, n_k) @ r) <= 0 else -hint
+    else:  # the foot is still inside: a point has pushed through; pivot on what old and new share
+        shared = [int(p) for p in old if p in set(int(q) for q in new)]
+        if not shared:
+            centre = W[k, new].mean(axis=0)
+            shared = [int(old[np.argmin(np.linalg.norm(W[k, old] - centre, axis=1))])]
+        state["pivots"] = shared
+
+    cache = {"rows": 0, "normals": np.zeros((0, 3))}
 
     def reference(row: int) -> np.ndarray:
-        return carried_normal(points, cog, np.array([row]), old, rest.up[k - 1])[0]
+        # the old supports' plane from sample k - 1 on, computed for a block of samples at a time
+        i = row - (k - 1)
+        if i >= cache["rows"]:
+            n = min(T - (k - 1), max(32, 2 * (i + 1)))
+            cache["normals"] = carried_normal(points, cog, np.arange(k - 1, k - 1 + n), old, up0)
+            cache["rows"] = n
+        return cache["normals"][i]
 
     def geometry(row: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """(reference normal, axis, CoG - pivot, inertia about the axis) at ``row``."""
@@ -540,6 +626,7 @@ def _fall_spatial(frames: Frames, points, W: np.ndarray, rest, k: int, M: float,
     start = (k - 1 + frac) * dt
     prev = tuple(a + frac * (b - a) for a, b in zip(c0, c1, strict=True))
     phi, omega = 0.0, 0.0
+    end, touched = n_k, -1
     t_prev = start
     last = min(T, k + max(1, int(math.ceil(LONGEST_FALL / dt))))
     j = k
@@ -564,12 +651,16 @@ def _fall_spatial(frames: Frames, points, W: np.ndarray, rest, k: int, M: float,
             phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
             omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
         if phi < 0:  # fell back onto the old supports
+            end = cur[0]
             break
         nd = _rotate(cur[0], cur[1], phi)
+        end = nd
         piv = state["pivots"]
         z = (W[j] - W[j, piv[0]]) @ nd
+        z[old] = np.inf  # they lift off: the body turns over an edge or corner of their polygon
         z[piv] = np.inf
         if z.min() < -_LAND_TOL:  # another point reached the floor: landed (the rest takes over)
+            touched = int(np.argmin(z))
             break
         up[j] = nd
         height[j] = float((cog[j] - W[j, piv[0]]) @ nd)
@@ -577,4 +668,4 @@ def _fall_spatial(frames: Frames, points, W: np.ndarray, rest, k: int, M: float,
         j += 1
     if j == k:
         return None
-    return Fall(start, k, j, state["pivots"][0], abs(phi), abs(omega))
+    return Fall(start, k, j, state["pivots"][0], abs(phi), abs(omega), end, tuple(state["pivots"]), touched)
