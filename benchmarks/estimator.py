@@ -11,7 +11,9 @@ Part 2: ``gaitc check sim16-wave`` (run_checks: limits, kinematics, self-collisi
 estimator) in CPU ms, split by stage, with the ratio to issue 3's target of 50 ms.
 
 Times are the best of several runs of process CPU time (single-threaded BLAS), so a busy shared
-machine inflates them less than wall clock; the load average is printed.
+machine inflates them less than wall clock; the load average is printed. The heap is set up as
+``gaitc`` sets it (``gaitc._heap``: freed memory kept for reuse); ``--default-malloc`` leaves
+glibc's defaults (each large temporary mapped and unmapped again: ~8 ms more on the check).
 """
 
 from __future__ import annotations
@@ -99,6 +101,10 @@ def check_total() -> None:
 
 
 def main() -> None:
+    if "--default-malloc" not in sys.argv:  # as ``gaitc`` runs (gaitc.cli.main)
+        from gaitc._heap import keep_freed_memory
+
+        keep_freed_memory()
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs\n")
     throughput()
     check_total()

@@ -78,8 +78,10 @@ def cli() -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI, mapping every gaitc error to its message and exit code."""
+    from gaitc._heap import keep_freed_memory
     from gaitc.errors import ExitCode, GaitcError
 
+    keep_freed_memory()  # the checks' large temporaries: reuse the heap instead of faulting pages in
     debug = os.environ.get("GAITC_DEBUG") == "1"
     try:
         rv = cli.main(args=argv, prog_name="gaitc", standalone_mode=False)

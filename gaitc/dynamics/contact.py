@@ -139,8 +139,10 @@ class PlanarBody:
         N, T = centre.shape
         out = np.empty((N, 4, T))
         back, front = centre - along, centre + along
-        out[:, 0], out[:, 1] = back - up, back + up
-        out[:, 2], out[:, 3] = front - up, front + up
+        np.subtract(back, up, out=out[:, 0])
+        np.add(back, up, out=out[:, 1])
+        np.subtract(front, up, out=out[:, 2])
+        np.add(front, up, out=out[:, 3])
         return out.reshape(4 * N, T)
 
     def low_corners(self, gamma: np.ndarray, rows: np.ndarray | slice = slice(None)):
@@ -186,6 +188,14 @@ class PlanarBody:
         out -= z0 * c - x0 * s
         return out
 
+    def lowest(self, gamma: np.ndarray, rows: np.ndarray | slice, x0: np.ndarray, z0: np.ndarray) -> np.ndarray:
+        """(R,) ``heights(...).min(axis=0)``: the offset subtracted after the minimum (rounding is
+        monotone, so the same numbers), one pass over the corners fewer."""
+        c, s = np.cos(gamma), np.sin(gamma)
+        out = self.cornerT_z[:, rows] * c
+        out -= self.cornerT_x[:, rows] * s
+        return out.min(axis=0) - (z0 * c - x0 * s)
+
 
 @dataclass(frozen=True)
 class PlanarRest:
@@ -218,19 +228,26 @@ def _bridge(x: np.ndarray, z: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, n
     right = ~left
     a = np.where(left, z, np.inf).argmin(axis=0)
     b = np.zeros(R, dtype=int)
+    # the columns whose a changed (b and the next a follow from a: the others are settled)
+    todo, xt, zt, lt, rt, at = cols, x, z, left, right, a
     with np.errstate(divide="ignore", invalid="ignore"):
         for _ in range(2 * x.shape[0] + 2):
-            xa, za = x[a, cols], z[a, cols]
-            slope = (z - za) / (x - xa)
-            slope[left] = np.inf
-            b = slope.argmin(axis=0)
-            xb, zb = x[b, cols], z[b, cols]
-            slope = (zb - z) / (xb - x)
-            slope[right] = -np.inf
+            c = np.arange(todo.size)
+            xa, za = xt[at, c], zt[at, c]
+            slope = (zt - za) / (xt - xa)
+            slope[lt] = np.inf
+            bt = slope.argmin(axis=0)
+            b[todo] = bt
+            xb, zb = xt[bt, c], zt[bt, c]
+            slope = (zb - zt) / (xb - xt)
+            slope[rt] = -np.inf
             a_new = slope.argmax(axis=0)
-            if np.array_equal(a_new, a):
+            moved = a_new != at
+            if not moved.any():
                 break
-            a = a_new
+            a[todo] = a_new
+            todo, at = todo[moved], a_new[moved]
+            xt, zt, lt, rt = x[:, todo], z[:, todo], left[:, todo], right[:, todo]
     return a, b
 
 
@@ -256,7 +273,10 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
         cx, cz, ident = body.low_corners(gamma[sel], sel)  # (P, R), points first
         px, pz = cx - gx[sel], cz - gz[sel]
         c, s = np.cos(gamma[todo]), np.sin(gamma[todo])
-        x, z = px * c + pz * s, -px * s + pz * c
+        x = px * c
+        x += pz * s
+        z = pz * c
+        z -= px * s  # -px s + pz c
         a_t, b_t = _bridge(x, z, z.min(axis=0) * tan_slope if it == 0 else foot[todo])
         r = np.arange(len(todo))
         ax_, az_, bx_, bz_ = px[a_t, r], pz[a_t, r], px[b_t, r], pz[b_t, r]
@@ -274,7 +294,7 @@ def rest_planar(body: PlanarBody, slope: float = 0.0) -> PlanarRest:
         span = 1e-12 * (np.abs(xa) + np.abs(xb)) + 1e-12
         ok = (xa <= f + span) & (xb >= f - span)
         if ident is not None:
-            ok &= body.heights(g, sel, gx[sel], gz[sel]).min(axis=0) + h >= -1e-9
+            ok &= body.lowest(g, sel, gx[sel], gz[sel]) + h >= -1e-9
         todo = todo[~ok]
         if todo.size == 0:
             break

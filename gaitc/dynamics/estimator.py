@@ -22,6 +22,7 @@ computed in that plane (2-D arrays, angles instead of rotation matrices): the ch
 from __future__ import annotations
 
 import math
+import statistics
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -228,7 +229,8 @@ def impact_time(frames: Frames, inertia: np.ndarray, compliance: np.ndarray) -> 
         return 0.0
     m, l = frames.masses[1:], frames.lengths[1:]
     I = m * l * l / 3.0 + inertia[1:, 1]
-    return float(np.median(math.pi * np.sqrt(I * compliance)))
+    # (statistics.median: np.median's NaN check imports numpy.ma, ~15 ms on the first call)
+    return float(statistics.median((math.pi * np.sqrt(I * compliance)).tolist()))
 
 
 def elastic_time(frames: Frames, inertia: np.ndarray, compliance: np.ndarray) -> float:
@@ -399,7 +401,12 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     def to_rest(x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(n, T) body-frame coordinates to the rest frame (origin at the CoG's foot)."""
         dx, dz = x - gx, z - gz
-        return dx * c + dz * s, -dx * s + dz * c + h
+        X = dx * c
+        X += dz * s
+        dz *= c
+        dz -= dx * s  # -dx s + dz c
+        dz += h
+        return X, dz
 
     def first(a: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(a.T)
@@ -423,8 +430,12 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     ay = pitch_joint.astype(float)
 
     def normals(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray, before=None):
-        fx, fz = m * (a_x - gX), m * (a_z - gZ)
-        mom = rz * fx - rx * fz + Iy * alpha
+        fx, fz = a_x - gX, a_z - gZ
+        fx *= m
+        fz *= m
+        mom = rz * fx
+        mom -= rx * fz
+        mom += Iy * alpha
         tau0 = planar_sweep(fx, fz, mom, ox, oz, pitch_joint)
         Fx, Fz, dL = fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0)
         chain = Chain(jx, None, None, ay, robot.compliance, tau0)
@@ -435,7 +446,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     def friction(split, Fx: np.ndarray, V: np.ndarray | None) -> tuple[_LineSupports, fr.LineFriction]:
         """stick: V a start for the travel speed; chapter: the speed along the curve."""
         sup = _line_supports(split.normal, X)
-        u = _line_point_velocity(body, ident, sup, gamma, dt)
+        u = _line_point_velocity(body, ident, sup, gamma, dt, (c, s))
         if model == "stick":
             return sup, fr.stick_line(sup.normal, u, Fx, env.friction, guess=V)
         return sup, fr.chapter_line(sup.normal, u, V, Fx, env.friction)
@@ -455,11 +466,16 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     pairs = np.stack([rock.a, rock.b], axis=1)
     windows = _windows(events, pairs, ident, split.normal, robot, points_first=True,
                        corners=4 if body.boxed else 0, owner=owner)
-    per_column = [[(*w[:3], np.tile(w[3], 3)) if len(w) > 3 else w for w in parts] for parts in windows]
-    full = deliver(smooth_t, excess, per_column).T
-    whole = [[w for w in parts if len(w) == 3] for parts in windows]  # the travel moves every link alike
-    ax = full[:N] + impulse(second_derivative(travel[:, None], dt), events, whole)[:, 0]
-    az, alpha = full[N:2 * N], full[2 * N:]
+    # the travel's own kinks in the last column: it moves every link alike (no share in a
+    # cantilever's windows)
+    zero = np.zeros(1)
+    per_column = [[(*w[:3], np.concatenate((w[3], w[3], w[3], zero))) if len(w) > 3 else w for w in parts]
+                  for parts in windows]
+    travel_t, travel_excess = spikes(second_derivative(travel[:, None], dt), events)
+    full = deliver(np.concatenate([smooth_t, travel_t], axis=1), np.concatenate([excess, travel_excess], axis=1),
+                   per_column).T
+    ax = full[:N] + full[3 * N]
+    az, alpha = full[N:2 * N], full[2 * N:3 * N]
     # pass B: the whole motion, warm-started
     split, (fx, fz, mom, Fx, Fz, dL) = normals(ax, az, alpha, split)
     sup, sol = friction(split, Fx, start)
@@ -486,8 +502,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     res[:, 4] = dL - ext_m.sum(axis=0)
     fxe, fze = fx - ext_x, fz - ext_z
     mome = mom - ext_m
-    head = planar_sweep(fxe, fze, mome, ox, oz, pitch_joint, "head")
-    tail = planar_sweep(fxe, fze, mome, ox, oz, pitch_joint, "tail")
+    head, tail = planar_sweep(fxe, fze, mome, ox, oz, pitch_joint, "both")
 
     # the CoG in the floor frame: over the rest frame's origin, moved along X by the travel
     cog_world = np.zeros((T, 3))
@@ -511,9 +526,13 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
 
 def _second_difference(x: np.ndarray, dt: float) -> np.ndarray:
     """d2/dt2 along the last axis (time): ``newton_euler.second_derivative`` for rows of samples."""
-    out = np.zeros_like(x)
+    out = np.empty_like(x) if x.shape[-1] >= 3 else np.zeros_like(x)
     if x.shape[-1] >= 3:
-        out[..., 1:-1] = (x[..., 2:] - 2 * x[..., 1:-1] + x[..., :-2]) / dt**2
+        mid = out[..., 1:-1]
+        np.multiply(x[..., 1:-1], 2, out=mid)
+        np.subtract(x[..., 2:], mid, out=mid)
+        mid += x[..., :-2]
+        mid /= dt**2
         out[..., 0], out[..., -1] = out[..., 1], out[..., -2]
     return out
 
@@ -554,20 +573,20 @@ def _line_to_links(values: np.ndarray, owner: np.ndarray, partner: np.ndarray | 
 
 
 def _line_point_velocity(body: PlanarBody, ident: np.ndarray, sup: _LineSupports, gamma: np.ndarray,
-                         dt: float) -> np.ndarray:
+                         dt: float, cos_sin: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """(K, T) m/s: rest-frame velocity along X of each support's material point (central
-    differences of the same corner; one-sided at the ends)."""
+    differences of the same corner; one-sided at the ends). cos_sin: of ``gamma``, when known."""
     K, T = sup.index.shape
     if T < 2:
         return np.zeros((K, T))
     t = np.arange(T)
     ids = np.take(ident, sup.index * T + t)
     ahead, behind = np.minimum(t + 1, T - 1), np.maximum(t - 1, 0)
+    cg, sg = (np.cos(gamma), np.sin(gamma)) if cos_sin is None else cos_sin
 
     def along(rows: np.ndarray) -> np.ndarray:
-        x, z = body.point(ids, np.broadcast_to(rows, ids.shape))
-        g = gamma[rows]
-        return (x - body.gx[rows]) * np.cos(g) + (z - body.gz[rows]) * np.sin(g)
+        x, z = body.point(ids, rows)
+        return (x - body.gx[rows]) * cg[rows] + (z - body.gz[rows]) * sg[rows]
 
     return (along(ahead) - along(behind)) / ((ahead - behind) * dt) * sup.valid
 
@@ -598,10 +617,18 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     impact = robot.handover
     look = 8 * impact  # how far back a hand-over is looked for
     held_all = None
+    struck = []  # (an event's windows, its sample, hand-over share, cantilever links, root joint)
     if not points_first:
         ident, normal = ident.T, normal.T
     P = ident.shape[0]
-    boxed = 2 * robot.frames.links == P and bool(np.all(ident // 4 == np.arange(P)[:, None] // 2))
+    # (a planar box body's low corners are its links' pairs by construction: ``low_corners``)
+    boxed = 2 * robot.frames.links == P and ((points_first and corners == 4) or bool(
+        np.all((ident >> 2) == np.arange(P)[:, None] // 2)))  # ident >= 0
+    spans = None  # per event: the first and last loaded link after it (owners ascending: all at once)
+    if owner is not None and events and bool(np.all(np.diff(owner) >= 0)):
+        on = normal[:, [k2 for _, k2 in events]] > 0  # (P, E)
+        spans = list(zip(owner[on.argmax(axis=0)].tolist(), owner[P - 1 - on[::-1].argmax(axis=0)].tolist(),
+                         on.any(axis=0).tolist(), strict=True))
     for k1, k2 in events:
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
         rocked = {p // corners for p in supports[k1 - 1].tolist() if p >= 0} if corners else set()
@@ -613,8 +640,12 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
             if corners and p // corners in rocked:
                 continue  # the other corner of a supporting link: struck, not handed over
             # the points p can be: its link's two corners, or its own chain point
-            rows = [2 * (p // 4), 2 * (p // 4) + 1] if boxed else slice(None)
-            loaded = ((ident[rows, lo:k1] == p) & held_all[rows, lo:k1]).any(axis=0)
+            if boxed:
+                r0 = 2 * (p // 4)
+                at = (ident[r0:r0 + 2, lo:k1] == p) & held_all[r0:r0 + 2, lo:k1]
+                loaded = at[0] | at[1]
+            else:
+                loaded = ((ident[:, lo:k1] == p) & held_all[:, lo:k1]).any(axis=0)
             if not loaded[-1]:
                 continue
             off = np.flatnonzero(~loaded)
@@ -628,16 +659,23 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
         if part > 0:
             parts.append((start, k2 + 1, part))
         if owner is not None and part < 1.0 and REBOUND > 0:
-            kick = REBOUND * (1.0 - part)
-            for beyond, root in _cantilevers(new, owner, normal[:, k2], robot.frames.links, corners > 0):
-                end = k2 + _rebound_samples(robot, beyond, root, k2)
-                parts += [(k2, k2 + robot.spread, part - 1.0, beyond), (k2, end, 1.0 - part + kick, beyond),
-                          (end, end + impact, -kick, beyond)]
+            ends = None if spans is None else spans[len(out)]
+            for beyond, root in _cantilevers(new, owner, normal[:, k2], robot.frames.links, corners > 0, ends):
+                struck.append((parts, k2, part, beyond, root))
         out.append(parts)
+    if struck:  # the cantilevers' rebound windows, all at once
+        swing = _rebound_samples(robot, np.array([w[3] for w in struck]), np.array([w[4] for w in struck]),
+                                 np.array([w[1] for w in struck]))
+        for (parts, k2, part, beyond, _), n in zip(struck, swing, strict=True):
+            end = k2 + n
+            kick = REBOUND * (1.0 - part)
+            parts += [(k2, k2 + robot.spread, part - 1.0, beyond), (k2, end, 1.0 - part + kick, beyond),
+                      (end, end + impact, -kick, beyond)]
     return out
 
 
-def _cantilevers(new: set, owner: np.ndarray, normal: np.ndarray, N: int, boxes: bool) -> list[tuple[np.ndarray, int]]:
+def _cantilevers(new: set, owner: np.ndarray, normal: np.ndarray, N: int, boxes: bool,
+                 span: tuple[int, int, bool] | None = None) -> list[tuple[np.ndarray, int]]:
     """The cantilevers a landing strikes at their root: (links (N,) 1.0 on its links, root joint).
 
     new: material identities of the points landed on (planar: box corner 4 k + 2 b_x + b_z, or
@@ -646,12 +684,14 @@ def _cantilevers(new: set, owner: np.ndarray, normal: np.ndarray, N: int, boxes:
     tail-most) is struck at its root when the point landed on is that link's corner next to the
     root joint (a chain point: the root joint itself); landing at the support link's far end lifts
     the root smoothly instead (no rebound; MuJoCo's tail end does not spring back where its head
-    end does).
+    end does). span: (first, last loaded link, any loaded) when already known.
     """
-    loaded = owner[normal > 0]
-    if loaded.size == 0 or not new:
+    if span is None:
+        loaded = owner[normal > 0]
+        span = (int(loaded.min()), int(loaded.max()), True) if loaded.size else (0, 0, False)
+    first, last, any_loaded = span
+    if not any_loaded or not new:
         return []
-    first, last = int(loaded.min()), int(loaded.max())
     if boxes:
         head = first if any(p // 4 == first and (p // 2) % 2 == 1 for p in new) else 0
         tail = last + 1 if any(p // 4 == last and (p // 2) % 2 == 0 for p in new) else N
@@ -667,14 +707,17 @@ def _cantilevers(new: set, owner: np.ndarray, normal: np.ndarray, N: int, boxes:
     return out
 
 
-def _rebound_samples(robot: _Robot, links: np.ndarray, root: int, t: int) -> int:
-    """Samples over which a struck cantilever springs back: a quarter period of it swinging on its
-    root servo's compliance, ``pi/2 sqrt(I c)`` with I its inertia about the root joint at sample t."""
+def _rebound_samples(robot: _Robot, links: np.ndarray, root: np.ndarray, t: np.ndarray) -> list[int]:
+    """Samples over which struck cantilevers spring back: a quarter period of each swinging on its
+    root servo's compliance, ``pi/2 sqrt(I c)`` with I its inertia about the root joint at sample
+    t. links (C, N) 1.0 on each cantilever's links, root (C,) its root joints, t (C,) samples."""
     f = robot.frames
+    r = f.com[t] - f.p[t, root + 1][:, None, :]  # (C, N, 3)
+    r2 = r[..., 0] * r[..., 0] + r[..., 1] * r[..., 1] + r[..., 2] * r[..., 2]
     on = links > 0
-    r = f.com[t, on] - f.p[t, root + 1]
-    inertia = float(f.masses[on] @ (r * r).sum(axis=1) + robot.inertia[on, 1].sum())
-    return max(1, int(round(0.5 * math.pi * math.sqrt(inertia * robot.compliance[root]) / robot.dt)))
+    inertia = np.where(on, r2 * f.masses + robot.inertia[:, 1], 0.0).sum(axis=1)
+    quarter = 0.5 * np.pi * np.sqrt(inertia * robot.compliance[root]) / robot.dt
+    return [max(1, int(round(q))) for q in quarter.tolist()]
 
 
 def _planar_along_curve(frames: Frames, phi: np.ndarray, com_x: np.ndarray, com_z: np.ndarray,

@@ -169,15 +169,24 @@ def _solve_line(w: np.ndarray, u: np.ndarray, need: np.ndarray, iterations: int,
     tol = 1e-10 * (1.0 + W)
     cols = np.arange(V.size)  # the instants not yet converged
     for _ in range(iterations):
-        x = u[:, cols] + V[cols]
-        s = np.sqrt(x * x + CREEP**2)
-        wc = w[:, cols]
-        G = -(wc * x / s).sum(axis=0) - need[cols]
-        done = np.abs(G) <= tol[cols]
+        if cols.size == V.size:  # all of them: no gathers
+            x = u + V
+            wc, nc, tc = w, need, tol
+        else:
+            x = u[:, cols] + V[cols]
+            wc, nc, tc = w[:, cols], need[cols], tol[cols]
+        q = 1.0 / np.sqrt(x * x + CREEP**2)
+        wq = wc * q
+        x *= wq
+        G = -x.sum(axis=0) - nc
+        done = np.abs(G) <= tc
         if done.all():
             break
-        cols, G, s, wc = cols[~done], G[~done], s[:, ~done], wc[:, ~done]
-        dG = -(wc * CREEP**2 / s**3).sum(axis=0)  # G decreases in V
+        wq *= q
+        wq *= q
+        dG = -CREEP**2 * wq.sum(axis=0)  # G decreases in V
+        keep = ~done
+        cols, G, dG = cols[keep], G[keep], dG[keep]
         v = V[cols]
         h = hi[cols] = np.where(G < 0, v, hi[cols])
         l = lo[cols] = np.where(G > 0, v, lo[cols])

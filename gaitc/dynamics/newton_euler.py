@@ -190,7 +190,10 @@ def deliver(smooth: np.ndarray, excess: np.ndarray, windows: list[list[tuple]]) 
         for w0, w1, share, *cols in parts:
             w0 = min(max(int(w0), 0), T - 1)
             w1 = min(max(int(w1), w0 + 1), T)
-            out[w0:w1] += excess[i] * (share / (w1 - w0)) * (cols[0] if cols else 1.0)
+            if cols:
+                out[w0:w1] += excess[i] * (share / (w1 - w0)) * cols[0]
+            else:
+                out[w0:w1] += excess[i] * (share / (w1 - w0))
     return out
 
 
@@ -198,27 +201,30 @@ def deliver(smooth: np.ndarray, excess: np.ndarray, windows: list[list[tuple]]) 
 
 
 def planar_sweep(fx: np.ndarray, fz: np.ndarray, mom: np.ndarray, ox: np.ndarray, oz: np.ndarray,
-                 pitch: np.ndarray, side: str = "head") -> np.ndarray:
+                 pitch: np.ndarray, side: str = "head") -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Joint torques (J, T) of a body moving in its x-z plane from per-link loads, links first.
 
     fx, fz: (N, T) N the force each link needs from the rest of the chain (``m (a - g) - F``);
     mom: (N, T) N m its moment about the reference point (y component); ox, oz: (J, T) m joint
     positions relative to that point; pitch: (J,) bool, joints turning about y (the others, yaw
-    joints held straight, carry no in-plane moment). Same conventions as ``sweep``.
+    joints held straight, carry no in-plane moment). Same conventions as ``sweep``; side "both":
+    (head, tail), the prefix sums shared.
     """
     J = ox.shape[0]
-    if side not in ("head", "tail"):
-        raise ValueError(f"side must be 'head' or 'tail', not {side!r}")
-    Fx, Fz, Mc = fx[:J].copy(), fz[:J].copy(), mom[:J].copy()
-    for j in range(1, J):  # prefix sums over the few links: a loop of long rows
-        Fx[j] += Fx[j - 1]
-        Fz[j] += Fz[j - 1]
-        Mc[j] += Mc[j - 1]
-    if side == "tail":
-        Fx = fx.sum(axis=0) - Fx
-        Fz = fz.sum(axis=0) - Fz
-        Mc = mom.sum(axis=0) - Mc
-    n = Mc - (oz * Fx - ox * Fz)
-    if not pitch.all():
-        n *= pitch[:, None]
-    return -n if side == "head" else n
+    if side not in ("head", "tail", "both"):
+        raise ValueError(f"side must be 'head', 'tail' or 'both', not {side!r}")
+    F = np.empty((3, J, fx.shape[1]))  # the head side's force (x, z) and moment at each joint
+    F[0], F[1], F[2] = fx[:J], fz[:J], mom[:J]
+    for j in range(1, J):  # prefix sums over the few links: a loop of long rows (all three at once)
+        np.add(F[:, j], F[:, j - 1], out=F[:, j])
+
+    def torque(F: np.ndarray) -> np.ndarray:
+        n = F[2] - (oz * F[0] - ox * F[1])
+        if not pitch.all():
+            n *= pitch[:, None]
+        return n
+
+    if side == "head":
+        return -torque(F)
+    tail = torque(np.stack([fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0)])[:, None, :] - F)
+    return tail if side == "tail" else (-torque(F), tail)

@@ -523,14 +523,17 @@ def _suffix_rows(v: np.ndarray) -> np.ndarray:
     return out
 
 
-def _prefix_rows(v: np.ndarray) -> np.ndarray:
-    """Cumulative sums over the rows of ``v`` (n, R), in place (a loop for short chains)."""
-    n = v.shape[0]
-    if n > 64:
-        return np.cumsum(v, axis=0, out=v)
-    for j in range(1, n):
-        np.add(v[j - 1], v[j], out=v[j])
-    return v
+def _suffix_stack(v: np.ndarray) -> np.ndarray:
+    """``_suffix_rows`` of both halves of ``v`` (2, J, R) at once: (2, J + 1, R)."""
+    J = v.shape[1]
+    out = np.zeros((2, J + 1, *v.shape[2:]))
+    if J > 64:
+        for i in range(2):
+            np.cumsum(v[i, ::-1], axis=0, out=out[i, J - 1::-1])
+        return out
+    for j in range(J - 1, -1, -1):
+        np.add(out[:, j + 1], v[:, j], out=out[:, j])
+    return out
 
 
 class _PlanarProblem:
@@ -546,6 +549,7 @@ class _PlanarProblem:
         self.X = like.X if same else tr(X)  # (P, T)
         self.Z = like.Z if same else tr(Z)
         self.owner = owner
+        self.sorted_owner = bool(np.all(np.diff(owner) >= 0))
         self.inv_k = 1.0 / stiffness
         self.links = links
         self.load = np.maximum(load, 0.0)
@@ -562,37 +566,51 @@ class _PlanarProblem:
             self.cp = chain.compliance * self.ay
             self.Xj = tr(chain.X)  # (J, T)
             self.S2 = _suffix_rows(self.cp[:, None])[:, 0]  # (J + 1,)
-            self.S1 = _suffix_rows(-self.cp[:, None] * self.Xj)  # (J + 1, T)
-            self.S0 = _suffix_rows(self.cp[:, None] * self.Xj * self.Xj)
+            v = np.empty((2, *self.Xj.shape))
+            np.multiply(-self.cp[:, None], self.Xj, out=v[0])
+            np.multiply(self.cp[:, None] * self.Xj, self.Xj, out=v[1])
+            self.S1, self.S0 = _suffix_stack(v)  # (J + 1, T) each
         self.tau0 = tr(chain.tau0)
-        self.sag0 = self.sag(self.tau0, slice(None))
+        self._f0 = self.sag(self.tau0, slice(None), plus=self.Z)  # Z + sag0, in one buffer
 
     @property
     def f0(self) -> np.ndarray:
         """(P, T) m: each point's gap to the rest plane with the servos yielding to the loads
         without floor forces (the KKT system's right-hand side)."""
-        if getattr(self, "_f0", None) is None:
+        if getattr(self, "_f0", None) is None:  # (no chain: no sag)
             self._f0 = self.Z + self.sag0
         return self._f0
 
-    def sag(self, tau: np.ndarray, cols: np.ndarray | slice) -> np.ndarray:
-        """(P, R) m each point rises as the servos yield to ``tau`` (J, R) at samples ``cols``."""
-        ct = self.cp[:, None] * tau
-        ub = _suffix_rows(ct)
-        uw = _suffix_rows(ct * self.Xj[:, cols])
+    def _yield_sums(self, tau: np.ndarray, cols: np.ndarray | slice) -> tuple[np.ndarray, np.ndarray]:
+        """(J + 1, R) each: suffix sums over the joints of ``c tau`` and ``c tau X_j``."""
+        J, R = tau.shape
+        v = np.empty((2, J, R))
+        np.multiply(self.cp[:, None], tau, out=v[0])
+        np.multiply(v[0], self.Xj[:, cols], out=v[1])
+        out = _suffix_stack(v)
+        return out[0], out[1]
+
+    def sag(self, tau: np.ndarray, cols: np.ndarray | slice, plus: np.ndarray | None = None) -> np.ndarray:
+        """(P, R) m each point rises as the servos yield to ``tau`` (J, R) at samples ``cols``
+        (plus: (P, R) added to it)."""
+        ub, uw = self._yield_sums(tau, cols)
         X = self.X[:, cols]
         if self.owner.size == 2 * self.links:  # two corners per link: broadcast over the pairs
             R = X.shape[1]
-            return (uw[:, None, :] - X.reshape(self.links, 2, R) * ub[:, None, :]).reshape(2 * self.links, R)
-        return uw[self.owner] - X * ub[self.owner]
+            out = X.reshape(self.links, 2, R) * ub[:, None, :]
+            np.subtract(uw[:, None, :], out, out=out)
+            out = out.reshape(2 * self.links, R)
+        else:
+            out = uw[self.owner] - X * ub[self.owner]
+        if plus is not None:
+            out += plus
+        return out
 
     def gaps(self, tau: np.ndarray, cols: np.ndarray | slice, lam: np.ndarray) -> np.ndarray:
         """(P, R) m each point's height above the loaded body's floor (the plane ``lam`` (2, R):
         sinkage and tilt) with the servos yielding to ``tau`` (J, R): negative where it would be
         pushed into the floor. ``Z + sag(tau) - lam0 - lam1 X`` in as few passes as possible."""
-        ct = self.cp[:, None] * tau
-        ub = _suffix_rows(ct)
-        uw = _suffix_rows(ct * self.Xj[:, cols])
+        ub, uw = self._yield_sums(tau, cols)
         X, Z = self.X[:, cols], self.Z[:, cols]
         if self.owner.size == 2 * self.links:  # two corners per link: broadcast over the pairs
             R = X.shape[1]
@@ -607,16 +625,23 @@ class _PlanarProblem:
         L = self.links
         J = L - 1
         NX = Nf * self.X[:, cols]
+        q = np.empty((2, L, Nf.shape[1]))  # per link: the force and its moment sum N X
         if self.owner.size == 2 * L:  # two corners per link
-            q0, qx = Nf[0::2] + Nf[1::2], NX[0::2] + NX[1::2]
+            np.add(Nf[0::2], Nf[1::2], out=q[0])
+            np.add(NX[0::2], NX[1::2], out=q[1])
         else:  # chain points: point k belongs to link max(k - 1, 0)
-            q0, qx = Nf[1:].copy(), NX[1:].copy()
-            q0[0] += Nf[0]
-            qx[0] += NX[0]
-        _prefix_rows(q0)
-        _prefix_rows(qx)
-        pitch = (self.ay != 0)[:, None]
-        return self.tau0[:, cols] - np.where(pitch, qx[:J] - self.Xj[:, cols] * q0[:J], 0.0)
+            q[0], q[1] = Nf[1:], NX[1:]
+            q[0, 0] += Nf[0]
+            q[1, 0] += NX[0]
+        if J > 64:
+            np.cumsum(q, axis=1, out=q)
+        else:  # prefix sums over the head-side links of each joint (both at once)
+            for j in range(1, J):
+                np.add(q[:, j - 1], q[:, j], out=q[:, j])
+        q0, qx = q[0], q[1]
+        pitch = self.ay != 0
+        load = qx[:J] - self.Xj[:, cols] * q0[:J]
+        return self.tau0[:, cols] - (load if pitch.all() else np.where(pitch[:, None], load, 0.0))
 
     def solve(self, A: np.ndarray, cols: np.ndarray):
         """The equality-constrained split on the loaded sets A (P, R) at samples ``cols``.
@@ -635,19 +660,21 @@ class _PlanarProblem:
         small = ((0, 2), (3, 3), (4, 6), (7, 10)) if R > 512 else ((0, 10),)
         groups = (*((lo, hi, self._solve_small) for lo, hi in small), (11, 24, self._solve_big),
                   (25, P, self._solve_floor))
+        bits = _col_bits(A)
         for lo, hi, how in groups:
             sel = np.flatnonzero((counts >= lo) & (counts <= hi))
             if sel.size == 0:
                 continue
-            idx, valid = _pack_cols(A[:, sel])
+            if bits is not None:
+                idx, valid = _unpack_bits(bits[sel], max(int(counts[sel].max()), 1))
+            else:
+                idx, valid = _pack_cols(A[:, sel])
             c = cols[sel]
-            K = idx.shape[0]
-            ar = np.broadcast_to(c, (K, sel.size))
-            Xk = self.X[idx, ar] * valid
-            fk = self.f0[idx, ar] * valid
+            at = idx * self.X.shape[1] + c  # flat (point, sample) indices: one gather each
+            Xk = np.take(self.X, at) * valid
+            fk = np.take(self.f0, at) * valid
             Nk, lk, ub = how(idx, valid, Xk, fk, self.owner[idx], self.load[c], self.moment[c], c)
-            kk, rr = np.nonzero(valid)
-            Nf[idx[kk, rr], sel[rr]] = Nk[kk, rr]
+            Nf.ravel()[(idx * R + sel)[valid]] = Nk[valid]
             lam[:, sel] = lk
             unb[sel] = ub
         return Nf, lam, unb
@@ -655,19 +682,28 @@ class _PlanarProblem:
     def _solve_small(self, idx, valid, Xk, fk, ok, e0, e1, cols):
         K, R = idx.shape
         H = [[None] * K for _ in range(K)]
+        E0 = valid.astype(float)
+        if self.chain is not None and self.sorted_owner:
+            # the loaded points are packed in order (owners ascending) and valid ones first: for
+            # a <= b the later joint is b's and the pair is valid when b is, so the suffix sums are
+            # gathered once per point
+            at = ok * self.S1.shape[1] + cols
+            S2, S1, S0 = self.S2[ok], np.take(self.S1, at), np.take(self.S0, at)
         for a in range(K):
             for b in range(a, K):
-                if self.chain is not None:
+                if self.chain is None:
+                    g = np.zeros(R)
+                elif self.sorted_owner:
+                    g = Xk[a] * Xk[b] * S2[b] + (Xk[a] + Xk[b]) * S1[b] + S0[b]
+                    g *= E0[b]
+                else:
                     mab = np.maximum(ok[a], ok[b])
                     g = Xk[a] * Xk[b] * self.S2[mab] + (Xk[a] + Xk[b]) * self.S1[mab, cols] + self.S0[mab, cols]
                     g *= valid[a] & valid[b]
-                else:
-                    g = np.zeros(R)
                 if a == b:
                     g = g + np.where(valid[a], self.inv_k[idx[a]], 1.0)
                 H[a][b] = H[b][a] = g
         two = _two(Xk, valid)
-        E0 = valid.astype(float)
         E1 = Xk * two
         Y = _cholesky_solve(H, np.stack([E0, E1, fk], axis=1))  # (K, 3, R)
         return _schur(Y, E0, E1, Xk, valid, two, e0, e1)
@@ -702,9 +738,40 @@ class _PlanarProblem:
         return _schur(Y, E0, E1, Xk, valid, two, e0, e1)
 
 
-def _pack_cols(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per column the row indices of the True entries of ``mask`` (P, R), padded: (K, R) each."""
+#: powers of two: a column of up to 52 flags summed into one exactly representable number
+_POW2 = 2.0 ** np.arange(53)
+
+
+def _col_bits(mask: np.ndarray) -> np.ndarray | None:
+    """(R,) uint64: bit p set where ``mask`` (P, R) is True in row p; None for P > 52."""
+    if mask.shape[0] > 52:
+        return None
+    return (_POW2[:mask.shape[0]] @ mask).astype(np.uint64)
+
+
+def _unpack_bits(bits: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
+    """``_pack_cols`` from ``_col_bits``: the set bits of each column, lowest first, (K, R) each."""
+    R = bits.size
+    idx = np.zeros((K, R), dtype=np.int64)
+    valid = np.zeros((K, R), dtype=bool)
+    b = bits.copy()
+    for k in range(K):
+        low = b & np.negative(b)  # the lowest set bit
+        np.not_equal(low, 0, out=valid[k])
+        e = low.astype(np.float64).view(np.int64) >> 52  # its biased exponent
+        e -= 1023
+        np.maximum(e, 0, out=idx[k])
+        b ^= low
+    return idx, valid
+
+
+def _pack_cols(mask: np.ndarray, counts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Per column the row indices of the True entries of ``mask`` (P, R), padded: (K, R) each
+    (counts: (R,) the True entries per column, when known)."""
     R = mask.shape[1]
+    if R and mask.shape[0] <= 52:
+        counts = mask.sum(axis=0) if counts is None else counts
+        return _unpack_bits(_col_bits(mask), max(int(counts.max()), 1))
     ti, pi = np.nonzero(mask.T)
     counts = np.bincount(ti, minlength=R)
     K = max(int(counts.max()) if R else 0, 1)
@@ -843,12 +910,17 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
                 grow[most[pick], np.flatnonzero(pick)] = True
         new = (Ac & ~drop) | grow
         done = (new == Ac).all(axis=0)
-        N[:, at] = Nc
-        lam[:, at] = lk
-        unb[at] = ub
-        if tc is not None:
-            tau[:, at] = tc
-        A[:, at] = new
+        if full:  # every column: take the new arrays as they are
+            N, lam, unb, A = Nc, lk, ub, new
+            if tc is not None:
+                tau = tc
+        else:
+            N[:, at] = Nc
+            lam[:, at] = lk
+            unb[at] = ub
+            if tc is not None:
+                tau[:, at] = tc
+            A[:, at] = new
         todo = cols[~done]
     unbalanced = np.zeros((T, 3))
     unbalanced[:, 1] = unb

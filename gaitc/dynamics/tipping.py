@@ -84,6 +84,8 @@ class Rocking:
 
 
 def _wrap(a: np.ndarray | float) -> np.ndarray | float:
+    if isinstance(a, float):  # (numpy's float64 too) the same arithmetic without an array
+        return (a + math.pi) % (2 * math.pi) - math.pi
     return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
 
 
@@ -207,8 +209,10 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
     cur = qpair(0)
     t = 1  # the body follows ``cur`` up to t - 1
     ci = 0
+    carried = 0  # samples the current carry has gone one at a time
     while t < T:
         if cur == qpair(t):  # following the quasi-static rest: jump to its next change
+            carried = 0
             while ci < changes.size and changes[ci] <= t:
                 ci += 1
             if ci >= changes.size:
@@ -224,7 +228,14 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
             st = _pair_state(frames, cog, cur[0], cur[1], np.array([t]), tan_slope)
             ok = bool(_valid(st)[0])
         if ok:  # carry it while valid (or until the quasi-static rest comes back to it)
-            stop = t
+            # valid at t, and not the quasi-static pair there: the first sample is kept as found
+            # (most carries end within a sample or two: no block of them at first)
+            gamma[t], height[t], a[t], b[t] = st.gamma[0], st.height[0], cur[0], cur[1]
+            carried += 1
+            if carried <= 2:
+                t += 1
+                continue
+            stop = t + 1
             while stop < T:
                 rows = np.arange(stop, min(T, stop + block))
                 bs = _pair_state(frames, cog, cur[0], cur[1], rows, tan_slope)
@@ -237,6 +248,7 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
                     break
             t = stop
             continue
+        carried = 0
         # the body's pair fails at t: a new point touches (hand-over) or the CoG leaves (fall)
         foot = float(st.foot[0])
         if -_FOOT_TOL <= foot <= 1 + _FOOT_TOL:
@@ -295,12 +307,15 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     Isum = float(inertia_yy.sum())
     masses = frames.frames.masses
 
+    Cx, Cz = frames.cornerT_x, frames.cornerT_z
+
     def geometry(rows: np.ndarray, pv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(carried floor angle (R,), CoG - pivot (R, 2), inertia about the pivot (R,)) at ``rows``."""
-        R = rows.size
-        xa, za = _points_of(frames, np.full(R, ia), rows)
-        xb, zb = _points_of(frames, np.full(R, ib), rows)
-        px, pz = _points_of(frames, np.full(R, pv), rows)
+        """(carried floor angle (R,), CoG - pivot (R, 2), inertia about the pivot (R,)) at ``rows``
+        (consecutive samples: slices)."""
+        rows = slice(int(rows[0]), int(rows[-1]) + 1)
+        xa, za = Cx[ia, rows], Cz[ia, rows]
+        xb, zb = Cx[ib, rows], Cz[ib, rows]
+        px, pz = Cx[pv, rows], Cz[pv, rows]
         dx, dz = frames.cx[rows] - px[:, None], frames.cz[rows] - pz[:, None]
         r = np.stack([frames.gx[rows] - px, frames.gz[rows] - pz], axis=1)
         return np.arctan2(zb - za, xb - xa), r, (dx * dx + dz * dz) @ masses + Isum
@@ -315,7 +330,11 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     # the fall turns the floor angle (body frame) the way the CoG went: + when over the ahead end
     sign = 1.0 if pivot == ib else -1.0
     # the start: where the CoG's offset past the pivot (carried frame) crosses zero
-    g2, r2, I2 = geometry(np.array([k - 1, k]), pivot)
+    last = min(T, k + max(1, int(math.ceil(LONGEST_FALL / dt))))
+    # samples k - 1, k and the first block's at once
+    g_, r_, I_ = geometry(np.arange(k - 1, min(last, k + block)), pivot)
+    g2, r2, I2 = g_[:2], r_[:2], I_[:2]
+    ahead = (g_[1:], r_[1:], I_[1:])
     l0 = accel(g2[0], r2[0, 0], r2[0, 1], I2[0])
     l1 = accel(g2[1], r2[1, 0], r2[1, 1], I2[1])
     frac = float(np.clip(l0 / (l0 - l1), 0.0, 1.0)) if l0 * l1 < 0 else 0.0
@@ -323,12 +342,14 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     phi, omega = 0.0, 0.0
     prev = (g2[0] + frac * (g2[1] - g2[0]), r2[0] + frac * (r2[1] - r2[0]), I2[0] + frac * (I2[1] - I2[0]))
     t_prev = start
-    last = min(T, k + max(1, int(math.ceil(LONGEST_FALL / dt))))
     landed_on = None
     j = k
     while j < last and landed_on is None:
         rows = np.arange(j, min(last, j + block))
-        gc, rc, Ic = geometry(rows, pivot)
+        if ahead is not None:  # the first block (j = k): found with the start
+            (gc, rc, Ic), ahead = ahead, None
+        else:
+            gc, rc, Ic = geometry(rows, pivot)
         gl, rl, il = gc.tolist(), rc.tolist(), Ic.tolist()  # Python floats: the loop below is scalar
         state = []
         back = False
@@ -339,17 +360,26 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
             g0, g1 = float(prev[0]), gl[m]
             x0, x1, z0, z1 = float(prev[1][0]), rl[m][0], float(prev[1][1]), rl[m][1]
             i0, i1 = float(prev[2]), il[m]
+            dg, dx, dz, di = g1 - g0, x1 - x0, z1 - z0, i1 - i0
+            cos, sin = math.cos, math.sin
 
-            def f(s: float, ph: float, g0=g0, g1=g1, x0=x0, x1=x1, z0=z0, z1=z1, i0=i0, i1=i1) -> float:
-                # the geometry interpolated across the sample
-                return accel(g0 + s * (g1 - g0) + ph, x0 + s * (x1 - x0), z0 + s * (z1 - z0), i0 + s * (i1 - i0))
-
-            for i in range(n):  # RK4 on (phi, omega)
+            for i in range(n):  # RK4 on (phi, omega); ``accel`` written out, the geometry
+                # interpolated across the sample
                 s0, sm, s1 = i / n, (i + 0.5) / n, (i + 1) / n
-                k1v, k1x = f(s0, phi), omega
-                k2v, k2x = f(sm, phi + 0.5 * h * k1x), omega + 0.5 * h * k1v
-                k3v, k3x = f(sm, phi + 0.5 * h * k2x), omega + 0.5 * h * k2v
-                k4v, k4x = f(s1, phi + h * k3x), omega + h * k3v
+                ga, ra0, ra1, Ia = g0 + s0 * dg, x0 + s0 * dx, z0 + s0 * dz, i0 + s0 * di
+                gm, rm0, rm1, Im = g0 + sm * dg, x0 + sm * dx, z0 + sm * dz, i0 + sm * di
+                gb, rb0, rb1, Ib = g0 + s1 * dg, x0 + s1 * dx, z0 + s1 * dz, i0 + s1 * di
+                c, s = cos(ga + phi), sin(ga + phi)
+                k1v, k1x = M * ((-ra0 * s + ra1 * c) * g_along - (ra0 * c + ra1 * s) * g_up) / Ia, omega
+                p = phi + 0.5 * h * k1x
+                c, s = cos(gm + p), sin(gm + p)
+                k2v, k2x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k1v
+                p = phi + 0.5 * h * k2x
+                c, s = cos(gm + p), sin(gm + p)
+                k3v, k3x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k2v
+                p = phi + h * k3x
+                c, s = cos(gb + p), sin(gb + p)
+                k4v, k4x = M * ((-rb0 * s + rb1 * c) * g_along - (rb0 * c + rb1 * s) * g_up) / Ib, omega + h * k3v
                 phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
                 omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
             prev, t_prev = (gl[m], rl[m], il[m]), int(rows[m]) * dt
@@ -362,8 +392,8 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
             sub = rows[:n]
             gd = gc[:n] + np.array([st[0] for st in state])
             c, s = np.cos(gd), np.sin(gd)
-            px, pz = _points_of(frames, np.full(n, pivot), sub)
-            z = frames.heights(gd, sub, px, pz)  # row = material identity
+            px, pz = Cx[pivot, sub[0]:sub[-1] + 1], Cz[pivot, sub[0]:sub[-1] + 1]
+            z = frames.heights(gd, slice(sub[0], sub[-1] + 1), px, pz)  # row = material identity
             z[pivot] = np.inf
             hit = z.min(axis=0) < -_LAND_TOL
             f = int(np.argmax(hit)) if hit.any() else n
