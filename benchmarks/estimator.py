@@ -92,12 +92,42 @@ def check_total() -> None:
         "torque estimator": lambda: estimate(traj, profile, env),
     }
     run_checks(traj, profile)  # warm up
-    total = best_cpu(lambda: run_checks(traj, profile), 7)
-    print(f"\ngaitc check sim16-wave ({traj.samples} steps x {len(profile.links)} links), CPU ms (best of 7):")
+    total = best_cpu(lambda: run_checks(traj, profile), 15)
+    print(f"\ngaitc check sim16-wave ({traj.samples} steps x {len(profile.links)} links), CPU ms "
+          f"(stages best of 7, the whole check best of 15):")
     for name, fn in stages.items():
         print(f"  {name:18s} {1e3 * best_cpu(fn, 7):7.1f}")
     ratio = 1e3 * total / TARGET_MS
     print(f"  {'run_checks (all)':18s} {1e3 * total:7.1f}  -> {ratio:.2f}x the {TARGET_MS:g} ms target")
+    first = [first_call() for _ in range(3)]
+    print(f"  first run_checks in a fresh process (imports excluded; its memory faulted in for the first "
+          f"time): {', '.join(f'{x:.1f}' for x in first)} ms")
+
+
+FIRST_CALL = """
+import sys, time
+sys.path.insert(0, {root!r})
+from gaitc._heap import keep_freed_memory
+keep_freed_memory()
+from gaitc.check import run_checks
+from gaitc.compiler import compile_gait
+import gaitc.check.collision, gaitc.dynamics, gaitc.targets.budget
+traj, profile = compile_gait("sim16-wave")
+t0 = time.process_time()
+run_checks(traj, profile)
+print(1e3 * (time.process_time() - t0))
+"""
+
+
+def first_call() -> float:
+    """CPU ms of the first ``run_checks`` of the chapter case in a new interpreter (as one ``gaitc
+    check`` runs it): the steady figure plus the cost of touching its memory for the first time."""
+    import subprocess
+
+    root = str(Path(__file__).resolve().parents[1])
+    out = subprocess.run([sys.executable, "-c", FIRST_CALL.format(root=root)], capture_output=True, text=True,
+                         check=True, env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
+    return float(out.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:
