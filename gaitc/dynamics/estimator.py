@@ -55,7 +55,7 @@ from gaitc.dynamics.newton_euler import (
     spikes,
     sweep,
 )
-from gaitc.dynamics.normals import Chain, split_normals, split_planar
+from gaitc.dynamics.normals import Chain, _pack_cols, _pack_rows, split_normals, split_planar
 from gaitc.dynamics.tipping import rock_spatial, settle_planar
 from gaitc.errors import InputError, did_you_mean
 from gaitc.kinematics import Frames, link_frames, pitch_frames
@@ -303,20 +303,6 @@ def _rz(psi: np.ndarray) -> np.ndarray:
     return R
 
 
-def _pack(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Dense per-instant lists of the True entries of ``mask`` (T, P): (index (T, K), valid (T, K))."""
-    T = mask.shape[0]
-    ti, pi = np.nonzero(mask)
-    counts = np.bincount(ti, minlength=T)
-    K = max(int(counts.max()) if T else 0, 1)
-    col = np.arange(len(ti)) - np.repeat(np.cumsum(counts) - counts, counts)
-    index = np.zeros((T, K), dtype=int)
-    valid = np.zeros((T, K), dtype=bool)
-    index[ti, col] = pi
-    valid[ti, col] = True
-    return index, valid
-
-
 @dataclass(frozen=True)
 class _Supports:
     """Loaded points as dense per-instant lists (K entries, padding has no load)."""
@@ -329,7 +315,7 @@ class _Supports:
 
 
 def _supports(N: np.ndarray, X: np.ndarray, Y: np.ndarray) -> _Supports:
-    index, valid = _pack(N > 0)
+    index, valid, _ = _pack_rows(N > 0)
     rows = np.arange(N.shape[0])[:, None]
     return _Supports(index, valid, X[rows, index] * valid, Y[rows, index] * valid, N[rows, index] * valid)
 
@@ -342,11 +328,11 @@ def _scatter(values: np.ndarray, sup: _Supports, shape: tuple[int, int]) -> np.n
     return out
 
 
-def _friction(model: str, sup: _Supports, u: np.ndarray, need: np.ndarray, mu: float, planar: bool,
+def _friction(model: str, sup: _Supports, u: np.ndarray, need: np.ndarray, mu: float,
               twist: np.ndarray | None) -> fr.FrictionSolution:
     if model == "stick":
-        return fr.stick(sup.normal, sup.X, sup.Y, u, need, mu, planar)
-    return fr.chapter(sup.normal, sup.X, sup.Y, u, twist, need, mu, planar)
+        return fr.stick(sup.normal, sup.X, sup.Y, u, need, mu)
+    return fr.chapter(sup.normal, sup.X, sup.Y, u, twist, need, mu)
 
 
 def _owner_split(owner: np.ndarray, partner: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -507,7 +493,6 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     # the CoG in the floor frame: over the rest frame's origin, moved along X by the travel
     cog_world = np.zeros((T, 3))
     cog_world[:, 0], cog_world[:, 2] = travel, h
-    friction_out = fr.FrictionSolution(None, None, sol.required, sol.short, sol.slip)
 
     def deferred() -> tuple[np.ndarray, np.ndarray, Frames]:
         # world poses (floor frame): the rest pose moved along X by the travel
@@ -520,7 +505,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         link_moment[..., 1] = (ext_m + h * ext_x - travel * ext_z).T
         return link_force, link_moment, world
 
-    return _Outcome(first(0.5 * (head + tail)), first(tail), cog_world, friction_out, pull, res, first(ext_z),
+    return _Outcome(first(0.5 * (head + tail)), first(tail), cog_world, sol.required, sol.slip, pull, res, first(ext_z),
                     deferred)
 
 
@@ -549,8 +534,6 @@ class _LineSupports:
 
 def _line_supports(N: np.ndarray, X: np.ndarray) -> _LineSupports:
     """The loaded points of the normal forces N (P, T) at X (P, T)."""
-    from gaitc.dynamics.normals import _pack_cols
-
     index, valid = _pack_cols(N > 0)
     at = index * N.shape[1] + np.arange(N.shape[1])
     return _LineSupports(index, valid, np.take(X, at) * valid, np.take(N, at) * valid)
@@ -743,7 +726,8 @@ class _Outcome:
     torque: np.ndarray
     torque_tail: np.ndarray
     cog: np.ndarray  # (T, 3) m, floor frame
-    friction: fr.FrictionSolution
+    required: np.ndarray  # (T,) the friction coefficient the supports need
+    slip: np.ndarray  # (T,) share of the load on sliding supports
     pull: np.ndarray
     residual: np.ndarray
     normal: np.ndarray
@@ -832,7 +816,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     u = _spatial_point_velocity(allpos, ident, sup, dt)
     need = np.stack([force[:, 0], force[:, 1], L[:, 2]], axis=1)
     twist = _spatial_along_curve(frames, to_rest, rotate, dt) if model == "chapter" else None
-    first = _friction(model, sup, u, need, env.friction, False, twist)
+    first = _friction(model, sup, u, need, env.friction, twist)
     omega = first.twist[:, 2:]
     if model == "stick":
         # the friction the supports can give bounds how fast the body's speed and turning change
@@ -854,7 +838,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     sup = _supports(split.normal, X, Y)
     u = _spatial_point_velocity(allpos, ident, sup, dt)
     need = np.stack([force[:, 0], force[:, 1], L[:, 2]], axis=1)
-    sol = _friction(model, sup, u, need, env.friction, False, twist)
+    sol = _friction(model, sup, u, need, env.friction, twist)
 
     # contact forces on the links, floor frame, moments about the CoG
     Rz = _rz(psi)
@@ -881,7 +865,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     both = sweep(world, f - df, mom - dm, wcog, side="head")
     moment_origin = ext_m + cross(np.broadcast_to(wcog[:, None, :], ext_f.shape), ext_f)
     normal = _to_links(split.normal, owner, partner, N)
-    return _Outcome(both.torque, tail.torque, wcog, sol, pull, residual, normal,
+    return _Outcome(both.torque, tail.torque, wcog, sol.required, sol.slip, pull, residual, normal,
                     lambda: (ext_f, moment_origin, world))
 
 
@@ -927,7 +911,7 @@ def _spatial_along_curve(frames: Frames, to_rest, rotate, dt: float) -> np.ndarr
     com = to_rest(frames.com)
     vel = derivative(com, dt)
     axis = rotate(np.ascontiguousarray(frames.R[..., :, 0]))
-    return fr.along_curve(frames.masses, com, vel, axis, False)
+    return fr.along_curve(frames.masses, com, vel, axis)
 
 
 # ============================================================================ the entry point
@@ -987,14 +971,14 @@ def _figures(traj: Trajectory, env: Environment, model: str, window: float, out:
         note = "the body does not move over the floor: energy per distance is infinite"
     else:
         epd = energy / distance
-    required = out.friction.required
+    required = out.required
     slipping = np.nan_to_num(required, nan=0.0) > env.friction * (1 + 1e-9)
     for arr in (torque, out.torque_tail, speed, power, required, out.normal, out.pull, out.residual):
         arr.flags.writeable = False
     return TorqueEstimate(
         torque=torque, peak_torque=peak, raw_peak=raw, rms_torque=rms, peak_time=peak_time, speed=speed,
         power=power, energy=energy, distance=distance, advance=advance, energy_per_distance=epd,
-        required_friction=required, slipping=slipping, slip_fraction=out.friction.slip,
+        required_friction=required, slipping=slipping, slip_fraction=out.slip,
         contact=out.normal > 0, normal_force=out.normal, pull=out.pull, residual=out.residual,
         torque_tail=out.torque_tail, deferred=out.deferred, friction_model=model, window=float(window),
         environment=env, note=note,

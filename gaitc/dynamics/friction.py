@@ -62,7 +62,7 @@ class FrictionSolution:
     slip: np.ndarray
 
 
-def required_friction(N: np.ndarray, X: np.ndarray, Y: np.ndarray, need: np.ndarray, planar: bool) -> np.ndarray:
+def required_friction(N: np.ndarray, X: np.ndarray, Y: np.ndarray, need: np.ndarray) -> np.ndarray:
     """(T,) the mu the supports need to transmit the force ``need[:, :2]`` and the yaw moment
     ``need[:, 2]`` with friction ``N_i (alpha + Omega z x r_i)`` (load-proportional, rigid-like:
     the smallest sum of F_i^2 / N_i), as the largest |F_i| / N_i.
@@ -71,8 +71,6 @@ def required_friction(N: np.ndarray, X: np.ndarray, Y: np.ndarray, need: np.ndar
     """
     Nsum = N.sum(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        if planar:
-            return np.where(Nsum > 0, np.abs(need[:, 0]) / Nsum, np.nan)
         T = N.shape[0]
         A = np.zeros((T, 3, 3))
         A[:, 0, 0] = A[:, 1, 1] = Nsum
@@ -101,20 +99,19 @@ def _slip_share(N: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
 
 
 def stick(N: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, need: np.ndarray, mu: float,
-          planar: bool, iterations: int = 30) -> FrictionSolution:
-    """The stick model (see the module notes).
+          iterations: int = 30) -> FrictionSolution:
+    """The stick model (see the module notes) for a body moving in the floor plane (a planar
+    body: ``stick_line``).
 
     N, X, Y: (T, K) supports' normal forces N (0 on padding) and rest-frame positions m
     u:    (T, K, 2) m/s, in-plane velocity of each support's material point in the rest frame
     need: (T, 3) force (N) and yaw moment about the CoG's foot (N m) the friction must give
     """
     T = N.shape[0]
-    required = required_friction(N, X, Y, need, planar)
+    required = required_friction(N, X, Y, need)
     w = mu * N
     cap = w.sum(axis=1)
     need = need.copy()
-    if planar:
-        need[:, 1:] = 0.0
     short = np.nan_to_num(required, nan=0.0) > mu * (1 + 1e-9)
     # where the floor cannot hold the body, ask for what it can give (the motion is then a bound)
     force_need = np.hypot(need[:, 0], need[:, 1])
@@ -123,10 +120,7 @@ def stick(N: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, need: np.n
     theta = np.zeros((T, 3))
     if mu == 0 or not np.any(w > 0):
         return FrictionSolution(np.zeros((*N.shape, 2)), theta, required, short, np.ones(T))
-    if planar:
-        theta[:, 0] = _solve_line(w.T, u[..., 0].T, need[:, 0], iterations)
-    else:
-        theta = _solve_plane(w, X, Y, u, need, iterations)
+    theta = _solve_plane(w, X, Y, u, need, iterations)
     vx, vy = _velocity(theta, X, Y, u)
     s = np.sqrt(vx * vx + vy * vy + CREEP**2)
     force = np.stack([-w * vx / s, -w * vy / s], axis=-1)
@@ -300,14 +294,12 @@ def _solve_plane(w: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, nee
     return theta
 
 
-def along_curve(masses: np.ndarray, pos: np.ndarray, vel: np.ndarray, axis: np.ndarray,
-                planar: bool) -> np.ndarray:
+def along_curve(masses: np.ndarray, pos: np.ndarray, vel: np.ndarray, axis: np.ndarray) -> np.ndarray:
     """(T, 3) the twist that makes every link move along its own axis (least squares, mass-weighted).
 
     masses: (N,) kg; pos, vel, axis: (T, N, 3) rest-frame link centres m, their velocities m/s
     (shape change and rest pose only) and the links' x axes.
     """
-    T = pos.shape[0]
     # residual r_k = P_k (vel_k + [Vx, Vy, 0] + Omega z x pos_k), P_k = I - a a^T
     cols = np.zeros((*pos.shape[:2], 3, 3))  # columns of d(velocity)/d(twist)
     cols[..., 0, 0] = 1.0
@@ -320,24 +312,18 @@ def along_curve(masses: np.ndarray, pos: np.ndarray, vel: np.ndarray, axis: np.n
     m = masses[None, :, None, None]
     A = (m * (np.swapaxes(PA, -1, -2) @ PA)).sum(axis=1)
     b = -(masses[None, :, None] * (np.swapaxes(PA, -1, -2) @ Pv[..., None])[..., 0]).sum(axis=1)
-    twist = np.zeros((T, 3))
-    if planar:
-        twist[:, 0] = b[:, 0] / np.maximum(A[:, 0, 0], 1e-300)
-    else:
-        A += np.eye(3) * 1e-12 * (1 + np.abs(A).max(axis=(1, 2)))[:, None, None]
-        twist = np.linalg.solve(A, b[..., None])[..., 0]
-    return twist
+    A += np.eye(3) * 1e-12 * (1 + np.abs(A).max(axis=(1, 2)))[:, None, None]
+    return np.linalg.solve(A, b[..., None])[..., 0]
 
 
 def chapter(N: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, twist: np.ndarray, need: np.ndarray,
-            mu: float, planar: bool) -> FrictionSolution:
-    """Eq. 30 at every support with the body's twist given (``along_curve``)."""
+            mu: float) -> FrictionSolution:
+    """Eq. 30 at every support with the body's twist given (``along_curve``); a planar body:
+    ``chapter_line``."""
     vx, vy = _velocity(twist, X, Y, u)
-    if planar:
-        vy = np.zeros_like(vy)
     s = np.sqrt(vx * vx + vy * vy + CREEP**2)
     w = mu * N
     force = np.stack([-w * vx / s, -w * vy / s], axis=-1)
-    required = required_friction(N, X, Y, need, planar)
+    required = required_friction(N, X, Y, need)
     short = np.nan_to_num(required, nan=0.0) > mu * (1 + 1e-9)
     return FrictionSolution(force, twist, required, short, _slip_share(N, vx, vy))
