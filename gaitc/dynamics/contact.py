@@ -78,13 +78,6 @@ def chain_shares(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.maximum(np.arange(N + 1) - 1, 0), share
 
 
-def is_planar(frames: Frames, angles: np.ndarray) -> bool:
-    """True when every joint is pitch or every yaw angle is zero: the body stays in its x-z plane."""
-    yaw = frames.axes == 2
-    q = np.asarray(angles, dtype=float).reshape(frames.samples, -1)
-    return not yaw.any() or bool(np.all(q[:, yaw] == 0.0))
-
-
 # ------------------------------------------------------------------------------ planar bodies
 
 

@@ -89,16 +89,6 @@ def _wrap(a: np.ndarray | float) -> np.ndarray | float:
     return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
 
 
-def _points_of(body: PlanarBody, ids: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Body-frame (x, z) of material points ``ids`` at ``rows`` (same shapes)."""
-    return body.point(ids, rows)
-
-
-def _point(body: PlanarBody, ident: int, row: int) -> np.ndarray:
-    x, z = body.point(np.array([ident]), np.array([row]))
-    return np.array([x[0], z[0]])
-
-
 @dataclass(frozen=True)
 class _PairState:
     """A support pair (a behind, b ahead) carried to some samples: floor angle, CoG height, the
@@ -117,8 +107,8 @@ def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan
         return _pair_state_at(frames, cog, int(a), int(b), int(rows[0]), tan_slope)
     a = np.broadcast_to(np.asarray(a), (R,))
     b = np.broadcast_to(np.asarray(b), (R,))
-    xa, za = _points_of(frames, a, rows)
-    xb, zb = _points_of(frames, b, rows)
+    xa, za = frames.point(a, rows)
+    xb, zb = frames.point(b, rows)
     g = np.arctan2(zb - za, xb - xa)
     c, s = np.cos(g), np.sin(g)
     length = np.maximum((xb - xa) * c + (zb - za) * s, 1e-12)
