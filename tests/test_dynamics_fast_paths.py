@@ -142,8 +142,8 @@ def test_keep_freed_memory_is_set_once():
 
 @pytest.mark.parametrize("share", [2.0, 0.6, None])
 def test_check_dynamics_findings_as_the_series_gives_them(share):
-    """The torque findings without the series when every sustained peak is within its limit:
-    the same as the series' check, limits above, across and right at the peaks."""
+    """The torque findings from the estimate's own sustained series: the same as the check of the
+    torque averaged here (``sustained``), limits above, across and right at the peaks."""
     import dataclasses
 
     from gaitc.check.torque import check_dynamics, check_torque, sustained

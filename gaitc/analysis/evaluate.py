@@ -229,15 +229,12 @@ def evaluate_group(setup: Setup, points: list[tuple[int, dict[str, float], dict[
 
 def _torque_series(traj: Trajectory, profile: Profile, env, setup: Setup) -> dict[int, list[float]]:
     """The sustained (window-averaged) torque over time of the joints in ``setup.series``, N m."""
-    import numpy as np
-
     from gaitc.check import resolve_environment
-    from gaitc.check.torque import sustained
     from gaitc.dynamics import estimate
 
     env = resolve_environment(traj, env)[0]
     est = estimate(traj, profile, env, friction_model=setup.friction_model, window=setup.window)
-    series = sustained(np.asarray(est.torque), traj.rate, setup.window)
+    series = est.sustained_torque
     return {j: series[:, j].tolist() for j in setup.series if 0 <= j < series.shape[1]}
 
 

@@ -105,15 +105,8 @@ def check_dynamics(
     from gaitc.dynamics import estimate
 
     est = estimate(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
-    torque = np.asarray(est.torque, dtype=float)
-    limit = np.array([j.servo.torque_limit for j in profile.joints], dtype=float)
-    peak = np.asarray(est.peak_torque, dtype=float)
-    if peak.shape == limit.shape and np.all(np.isfinite(peak)) and np.all(peak <= limit * (1 + 1e-12)):
-        # the estimate's sustained peaks (the same window) are finite and within every limit:
-        # no sample of the series could be a finding
-        findings = []
-    else:
-        findings = check_torque(sustained(torque, traj.rate, window), traj.time, profile, raw=torque)
+    # the estimate's own sustained series: the same window as ``sustained``, computed once
+    findings = check_torque(est.sustained_torque, traj.time, profile, raw=est.torque)
     if friction_model == "stick":
         findings += check_friction(np.asarray(est.required_friction, dtype=float), traj.time, env.friction)
     return est, findings

@@ -160,14 +160,11 @@ def _estimate(traj, prof, friction: float | None, model: str, window: float, nee
         return None, None
     from dataclasses import replace
 
-    import numpy as np
-
     from gaitc.check import resolve_environment
-    from gaitc.check.torque import sustained
     from gaitc.dynamics import estimate
 
     env = resolve_environment(traj)[0]
     if friction is not None:
         env = replace(env, friction=friction)
     est = estimate(traj, prof, env, friction_model=model, window=window)
-    return est, sustained(np.asarray(est.torque), traj.rate, window)
+    return est, est.sustained_torque

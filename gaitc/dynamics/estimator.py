@@ -81,7 +81,8 @@ class TorqueEstimate:
     """What a gait demands of its joints and its floor (J joints head first, T samples).
 
     torque:        (T, J) N m, signed, about each joint's axis (positive drives the angle up)
-    peak_torque:   (J,) N m, peak of |torque averaged over a centred ``window``| (sustained peak)
+    sustained_torque: (T, J) N m, torque averaged over a centred ``window`` (what a servo stalls on)
+    peak_torque:   (J,) N m, peak of |sustained_torque| (sustained peak)
     raw_peak:      (J,) N m, peak of |torque| (unsmoothed)
     rms_torque:    (J,) N m
     peak_time:     (J,) s, when the sustained peak happens
@@ -113,6 +114,7 @@ class TorqueEstimate:
     """
 
     torque: np.ndarray
+    sustained_torque: np.ndarray
     peak_torque: np.ndarray
     raw_peak: np.ndarray
     rms_torque: np.ndarray
@@ -945,7 +947,8 @@ def _figures(traj: Trajectory, env: Environment, model: str, window: float, out:
     dt = 1.0 / traj.rate if T > 1 else 1.0
     torque = out.torque
     w = max(1, round(window * traj.rate)) if T > 1 else 1
-    sustained = np.abs(windowed(torque, w))
+    series = windowed(torque, w)
+    sustained = np.abs(series)
     J = torque.shape[1]
     if T and J:
         idx = sustained.argmax(axis=0)
@@ -973,10 +976,11 @@ def _figures(traj: Trajectory, env: Environment, model: str, window: float, out:
         epd = energy / distance
     required = out.required
     slipping = np.nan_to_num(required, nan=0.0) > env.friction * (1 + 1e-9)
-    for arr in (torque, out.torque_tail, speed, power, required, out.normal, out.pull, out.residual):
+    for arr in (torque, series, out.torque_tail, speed, power, required, out.normal, out.pull, out.residual):
         arr.flags.writeable = False
     return TorqueEstimate(
-        torque=torque, peak_torque=peak, raw_peak=raw, rms_torque=rms, peak_time=peak_time, speed=speed,
+        torque=torque, sustained_torque=series, peak_torque=peak, raw_peak=raw, rms_torque=rms,
+        peak_time=peak_time, speed=speed,
         power=power, energy=energy, distance=distance, advance=advance, energy_per_distance=epd,
         required_friction=required, slipping=slipping, slip_fraction=out.slip,
         contact=out.normal > 0, normal_force=out.normal, pull=out.pull, residual=out.residual,
