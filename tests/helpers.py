@@ -72,3 +72,31 @@ def trajectory_of(profile: Profile, angles: np.ndarray, rate: float) -> Trajecto
     t = np.arange(len(angles)) / rate
     return Trajectory(t, angles, tuple(JointInfo(j.name, j.axis) for j in profile.joints), rate,
                       Provenance("test", "", profile.name, ""))
+
+
+def bus_snake_yaml(name: str, servos: str, ticks: str, protocol: str, baud: int, end: str = "hold",
+                   torque_after: str = "off") -> str:
+    """A 5-link test snake of bus servos on channels 1-4 (pitch, yaw, pitch, yaw) at 50 Hz."""
+    return f"""\
+profile: {name}
+description: test robot, 4 {servos}
+links:
+  default: {{length: 6 cm, mass: 60 g, size: [6 cm, 4 cm, 3.5 cm]}}
+  count: 5
+joints:
+  axes: [pitch, yaw, pitch, yaw]
+servo:
+  range: [-100deg, 100deg]
+  ticks: {ticks}
+  max_speed: 300 deg/s
+  stall_torque: 1.5 N m
+  torque_margin: 0.8
+controller:
+  protocol: {protocol}
+  baud: {baud}
+  rate: 50 Hz
+  channels: [1, 2, 3, 4]
+  end: {end}
+  torque_after: "{torque_after}"
+home: [0, 0, 0, 0]
+"""

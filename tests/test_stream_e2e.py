@@ -27,6 +27,7 @@ import pytest
 
 from gaitc.emulate.record import read_record
 from gaitc.profile import load_profile
+from tests.helpers import bus_snake_yaml
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs pseudo-terminals")
 
@@ -93,29 +94,8 @@ def write_sequence(path: Path, profile, rate: float, seconds: float, amplitude: 
     return angles
 
 
-AX12_PROFILE = """\
-profile: ax12-snake
-description: test robot, 4 AX-12A servos on Protocol 1.0 (1024 ticks over 300 deg, centre 512)
-links:
-  default: {length: 6 cm, mass: 60 g, size: [6 cm, 4 cm, 3.5 cm]}
-  count: 5
-joints:
-  axes: [pitch, yaw, pitch, yaw]
-servo:
-  range: [-100deg, 100deg]
-  ticks: {centre: 512, per_turn: 1228.8, min: 0, max: 1023}
-  max_speed: 300 deg/s
-  stall_torque: 1.5 N m
-  torque_margin: 0.8
-controller:
-  protocol: dynamixel1
-  baud: 1000000
-  rate: 50 Hz
-  channels: [1, 2, 3, 4]
-  end: %(end)s
-  torque_after: "%(torque_after)s"
-home: [0, 0, 0, 0]
-"""
+AX12_PROFILE = bus_snake_yaml("ax12-snake", "AX-12A servos on Protocol 1.0 (1024 ticks over 300 deg, centre 512)",
+                              "{centre: 512, per_turn: 1228.8, min: 0, max: 1023}", "dynamixel1", 1000000)
 
 HOME_PROFILE = """\
 profile: spatial-home
@@ -223,7 +203,7 @@ CASES = [
 def test_stream_to_emulator_record_equals_sequence(tmp_path: Path, protocol: str, profile_name: str, baud: int,
                                                    rate: float, unit: str) -> None:
     if profile_name == "AX12":
-        (tmp_path / "ax12.yaml").write_text(AX12_PROFILE % {"end": "hold", "torque_after": "off"})
+        (tmp_path / "ax12.yaml").write_text(AX12_PROFILE)
         profile_name = str(tmp_path / "ax12.yaml")
     elif profile_name == "HOME":
         (tmp_path / "home.yaml").write_text(HOME_PROFILE)

@@ -24,7 +24,7 @@ from gaitc.profile import load_profile
 from gaitc.stream import safety, session
 from gaitc.stream.progress import Progress
 from gaitc.stream.transport import TransportError
-from tests.helpers import trajectory_of, with_controller
+from tests.helpers import bus_snake_yaml, trajectory_of, with_controller
 from tests.test_stream_e2e import (
     Emulator,
     assert_within_range,
@@ -35,30 +35,6 @@ from tests.test_stream_e2e import (
     start_stream,
     write_sequence,
 )
-
-LX16A_PROFILE = """\
-profile: lx16a-snake
-description: test robot, 4 LX-16A bus servos (1000 positions over 240 deg, centre 500)
-links:
-  default: {length: 6 cm, mass: 60 g, size: [6 cm, 4 cm, 3.5 cm]}
-  count: 5
-joints:
-  axes: [pitch, yaw, pitch, yaw]
-servo:
-  range: [-100deg, 100deg]
-  ticks: {centre: 500, per_turn: 1500, min: 0, max: 1000}
-  max_speed: 300 deg/s
-  stall_torque: 1.5 N m
-  torque_margin: 0.8
-controller:
-  protocol: lx16a
-  baud: 115200
-  rate: 50 Hz
-  channels: [1, 2, 3, 4]
-  end: %(end)s
-  torque_after: %(torque_after)s
-home: [0, 0, 0, 0]
-"""
 
 
 def lx_packet(ident: int, command: int, *params: int) -> bytes:
@@ -79,7 +55,9 @@ LOAD = [bytes.fromhex(x) for x in ("55 55 01 04 1F 01 DA", "55 55 02 04 1F 01 D9
 def lx16a(tmp_path: Path):
     def make(end: str = "hold", torque_after: str = "off"):
         path = tmp_path / f"lx16a-{end}-{torque_after}.yaml"
-        path.write_text(LX16A_PROFILE % {"end": end, "torque_after": torque_after})
+        path.write_text(bus_snake_yaml("lx16a-snake", "LX-16A bus servos (1000 positions over 240 deg, centre 500)",
+                                       "{centre: 500, per_turn: 1500, min: 0, max: 1000}", "lx16a", 115200,
+                                       end, torque_after))
         return load_profile(path), str(path)
     return make
 
