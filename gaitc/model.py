@@ -6,6 +6,7 @@ YAML by ``gaitc.profile.load_profile``; these frozen types are what every stage 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from gaitc.trajectory import Axis
@@ -49,6 +50,9 @@ class Servo:
     max_accel: float | None = None  # rad/s^2, None = not limited
     pulse: tuple[float, float] | None = None  # us at the two ends of range (R/C servos)
     ticks: Ticks | None = None  # position units (bus servos)
+    #: rad, how far the servo is pushed off its target when it gives its stall torque (its stiffness:
+    #: stall_torque / stall_deflection N m/rad); the estimator's compliance and the simulation's kp
+    stall_deflection: float = math.radians(3.0)
 
     @property
     def torque_limit(self) -> float:

@@ -14,7 +14,7 @@ Schema (values carry units; see ``gaitc.units``)::
       axes: [pitch, yaw, ...]   # N-1 entries, head first
       names: [...]              # optional
       servo: {NAME_OR_INDEX: {servo keys}}   # per-joint overrides of `servo`
-    servo: {range, pulse | ticks, max_speed, max_accel, stall_torque, torque_margin}
+    servo: {range, pulse | ticks, max_speed, max_accel, stall_torque, stall_deflection, torque_margin}
     controller: {protocol, baud, rate, channels, model, device, crc, end, torque_after, options}
     calibration: {offset: [...], sign: [...]}
     home: [...]                 # joint angles
@@ -26,6 +26,7 @@ A scalar ``inertia`` sets the two bending moments (Iyy = Izz); Ixx then comes fr
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -37,7 +38,10 @@ from gaitc.source import Mapping, Sequence, load_yaml_file
 
 MAX_LINKS = 10_000
 _LINK_KEYS = ("name", "length", "mass", "size", "inertia")
-_SERVO_KEYS = ("range", "pulse", "ticks", "max_speed", "max_accel", "stall_torque", "torque_margin")
+#: rad, a hobby servo's yield at stall when the profile does not say (docs/dynamics.md, servo stiffness)
+DEFAULT_STALL_DEFLECTION = math.radians(3.0)
+_SERVO_KEYS = ("range", "pulse", "ticks", "max_speed", "max_accel", "stall_torque", "stall_deflection",
+               "torque_margin")
 _CONTROLLER_KEYS = ("protocol", "baud", "rate", "channels", "model", "device", "crc", "end", "torque_after",
                     "options")
 _MAESTRO_MODELS = ("micro6", "mini12", "mini18", "mini24")
@@ -188,6 +192,7 @@ def _servo(r: Reader, base: Servo | None) -> Servo | None:
         max_accel=r.quantity("max_accel", "angular_accel", positive=True),
         stall_torque=r.quantity("stall_torque", "torque", required=base is None, positive=True, maximum=1e4),
         torque_margin=r.number("torque_margin", None, positive=True, maximum=1.0),
+        stall_deflection=r.quantity("stall_deflection", "angle", positive=True, maximum=math.radians(45)),
         pulse=tuple(pulse) if pulse else None,
         ticks=ticks,
     )
@@ -195,7 +200,8 @@ def _servo(r: Reader, base: Servo | None) -> Servo | None:
         if None in (values["range"], values["max_speed"], values["stall_torque"]):
             return None
         return Servo(values["range"], values["max_speed"], values["stall_torque"],  # type: ignore[arg-type]
-                     values["torque_margin"] or 0.8, values["max_accel"], values["pulse"], ticks)  # type: ignore[arg-type]
+                     values["torque_margin"] or 0.8, values["max_accel"], values["pulse"], ticks,  # type: ignore[arg-type]
+                     values["stall_deflection"] or DEFAULT_STALL_DEFLECTION)
     changes = {k: v for k, v in values.items() if k in r.mapping or (k == "ticks" and "ticks" in r.mapping)}
     if "pulse" in changes:
         changes["ticks"] = None

@@ -67,8 +67,6 @@ FRICTION_MODELS = ("stick", "chapter")
 STILL = 1e-6
 #: J, below this the gait costs nothing
 NO_ENERGY = 1e-9
-#: rad, position error at which a servo gives its stall torque (its compliance: the sim's default too)
-SERVO_DEFLECTION = np.radians(3.0)
 #: points up to this share of the body length above the floor may be reached by the servos' yield
 SAG_REACH = 0.025
 #: how much of its impact a cantilever struck at its root (the free end beyond the outermost
@@ -210,7 +208,8 @@ def _robot(profile: Profile, frames: Frames, dt: float) -> _Robot:
     N = frames.links
     inertia = np.array([link.inertia for link in profile.links], dtype=float).reshape(N, 3)
     stall = np.array([j.servo.stall_torque for j in profile.joints], dtype=float)
-    compliance = np.where(stall > 0, SERVO_DEFLECTION / np.where(stall > 0, stall, 1.0), 0.0)
+    deflection = np.array([j.servo.stall_deflection for j in profile.joints], dtype=float)
+    compliance = np.where(stall > 0, deflection / np.where(stall > 0, stall, 1.0), 0.0)  # rad / N m
     mass = float(frames.masses.sum())
     handover = max(2, int(math.ceil(elastic_time(frames, inertia, compliance) / dt)))
     length = float(frames.lengths.sum())

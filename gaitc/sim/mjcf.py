@@ -16,9 +16,9 @@ of non-adjacent modules is simulated, not only detected.
 Servos are position actuators: ``force = kp (q_cmd - q) - kv qdot``, clamped to the servo's stall
 torque. The driver sets ``q_cmd = q_ref + (kv / kp) qdot_ref``, which makes the force exactly
 ``kp (q_ref - q) + kv (qdot_ref - qdot)`` (a PD servo with velocity feed-forward) while keeping the
-damping term implicit in MuJoCo's integrator. The default stiffness reaches stall torque at
-``stall_deflection`` (3 degrees) of error; the default damping is critical for the lighter side of
-the body about the joint, taken rigid and straight.
+damping term implicit in MuJoCo's integrator. The default stiffness reaches stall torque at each
+servo's ``stall_deflection`` of error (profile data, 3 degrees unless the profile says); the default
+damping is critical for the lighter side of the body about the joint, taken rigid and straight.
 
 A slope is modelled by tilting gravity (the floor stays the model's z = 0 plane), so bars placed
 on the floor stay on it; the XML says so in a comment.
@@ -52,6 +52,7 @@ class SimSettings:
               torsional and rolling friction are MuJoCo's extra coefficients (used with condim 4/6)
     solref, solimp: MuJoCo contact softness (time constant s, damping ratio; impedance)
     kp: N m/rad servo stiffness, one value for every joint (None: stall_torque / stall_deflection)
+    stall_deflection: rad, one yield at stall for every joint instead of the profile's (None: the profile's)
     kv: N m s/rad servo damping (None: critical for the lighter side of the body, per joint)
     armature: kg m^2 reflected rotor inertia added to every joint; joint_damping: N m s/rad passive
     settle: s holding the first pose before the trajectory starts (the body comes to rest)
@@ -74,7 +75,7 @@ class SimSettings:
     solimp: tuple[float, float, float] = (0.9, 0.95, 0.001)
     kp: float | None = None
     kv: float | None = None
-    stall_deflection: float = math.radians(3.0)
+    stall_deflection: float | None = None
     armature: float = 1e-4
     joint_damping: float = 0.0
     settle: float = 1.0
@@ -214,7 +215,12 @@ def side_inertia(profile: Profile) -> np.ndarray:
 def joint_gains(profile: Profile, settings: SimSettings) -> tuple[np.ndarray, np.ndarray]:
     """(kp (J,) N m/rad, kv (J,) N m s/rad) of every joint's servo."""
     stall = np.array([joint.servo.stall_torque for joint in profile.joints], dtype=float)
-    kp = np.full(stall.shape, settings.kp) if settings.kp is not None else stall / settings.stall_deflection
+    if settings.kp is not None:
+        kp = np.full(stall.shape, settings.kp)
+    elif settings.stall_deflection is not None:
+        kp = stall / settings.stall_deflection
+    else:
+        kp = stall / np.array([joint.servo.stall_deflection for joint in profile.joints], dtype=float)
     if settings.kv is not None:
         kv = np.full(stall.shape, settings.kv)
     else:
