@@ -84,6 +84,9 @@ class TorqueEstimate:
     raw_peak:      (J,) N m, peak of |torque| (unsmoothed)
     rms_torque:    (J,) N m
     peak_time:     (J,) s, when the sustained peak happens
+    peak_impact:   (J,) bool, the sustained peak comes from an impact (within a window of a landing's
+                   transient: a link rocking onto a new corner, a fall's landing, a struck free end
+                   springing back) rather than from the sustained load
     speed:         (T, J) rad/s joint angular velocity
     power:         (T, J) W, torque x angular velocity (positive: the servo does work)
     energy:        J, sum over joints of the integral of |power| (eq. 32's numerator)
@@ -117,6 +120,7 @@ class TorqueEstimate:
     raw_peak: np.ndarray
     rms_torque: np.ndarray
     peak_time: np.ndarray
+    peak_impact: np.ndarray
     speed: np.ndarray
     power: np.ndarray
     energy: float
@@ -507,7 +511,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         return link_force, link_moment, world
 
     return _Outcome(first(0.5 * (head + tail)), first(tail), cog_world, sol.required, sol.slip, pull, res, first(ext_z),
-                    deferred)
+                    deferred, _transients(T, events, windows))
 
 
 def _second_difference(x: np.ndarray, dt: float) -> np.ndarray:
@@ -704,6 +708,17 @@ def _rebound_samples(robot: _Robot, links: np.ndarray, root: np.ndarray, t: np.n
     return [max(1, int(round(q))) for q in quarter.tolist()]
 
 
+def _transients(T: int, events: list[tuple[int, int]], windows: list[list[tuple]]) -> np.ndarray:
+    """(T,) bool: the samples of every landing's transient -- from its kink to the end of the last
+    window its impact (not a hand-over's share) is delivered over, rebounds included."""
+    out = np.zeros(T, dtype=bool)
+    for (k1, k2), parts in zip(events, windows, strict=True):
+        struck = [w for w in parts if w[0] >= k2]
+        if any(w[2] > 0 for w in struck):
+            out[max(k1 - 1, 0):min(max(w[1] for w in struck), T)] = True
+    return out
+
+
 def _planar_along_curve(frames: Frames, phi: np.ndarray, com_x: np.ndarray, com_z: np.ndarray,
                         dt: float) -> np.ndarray:
     """(T,) m/s the travel that makes every link move along its own axis (mass-weighted least
@@ -733,6 +748,7 @@ class _Outcome:
     residual: np.ndarray
     normal: np.ndarray
     deferred: Callable[[], tuple[np.ndarray, np.ndarray, Frames]]  # link_force, link_moment, world
+    impact: np.ndarray  # (T,) bool: samples within a landing's transient (``_transients``)
 
 
 # ============================================================================ spatial bodies
@@ -867,7 +883,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     moment_origin = ext_m + cross(np.broadcast_to(wcog[:, None, :], ext_f.shape), ext_f)
     normal = _to_links(split.normal, owner, partner, N)
     return _Outcome(both.torque, tail.torque, wcog, sol.required, sol.slip, pull, residual, normal,
-                    lambda: (ext_f, moment_origin, world))
+                    lambda: (ext_f, moment_origin, world), _transients(T, events, windows))
 
 
 def _unbalanced(world: Frames, inertia: np.ndarray, residual: np.ndarray,
@@ -955,8 +971,13 @@ def _figures(traj: Trajectory, env: Environment, model: str, window: float, out:
         peak_time = traj.time[idx]
         raw = np.abs(torque).max(axis=0)
         rms = np.sqrt(np.mean(torque**2, axis=0))
+        # an impact's peak: its averaging window overlaps a landing's transient
+        near = np.concatenate([[0], np.cumsum(out.impact)])
+        lo, hi = np.clip(idx - (w - 1) // 2, 0, T), np.clip(idx + w // 2 + 1, 0, T)
+        impact = (near[hi] - near[lo]) > 0
     else:
         peak = raw = rms = peak_time = np.zeros(J)
+        impact = np.zeros(J, dtype=bool)
     speed = derivative(np.asarray(traj.angles, dtype=float), dt) if T > 1 else np.zeros_like(torque)
     power = torque * speed
     mag = np.abs(power)
@@ -979,7 +1000,7 @@ def _figures(traj: Trajectory, env: Environment, model: str, window: float, out:
         arr.flags.writeable = False
     return TorqueEstimate(
         torque=torque, sustained_torque=series, peak_torque=peak, raw_peak=raw, rms_torque=rms,
-        peak_time=peak_time, speed=speed,
+        peak_time=peak_time, peak_impact=impact, speed=speed,
         power=power, energy=energy, distance=distance, advance=advance, energy_per_distance=epd,
         required_friction=required, slipping=slipping, slip_fraction=out.slip,
         contact=out.normal > 0, normal_force=out.normal, pull=out.pull, residual=out.residual,

@@ -672,7 +672,8 @@ class _PlanarProblem:
             c = cols[sel]
             at = idx * self.X.shape[1] + c  # flat (point, sample) indices: one gather each
             Xk = np.take(self.X, at) * valid
-            fk = np.take(self.f0, at) * valid
+            # (on the floor's springs alone the servos do not yield: the gaps are the rigid body's)
+            fk = np.take(self.Z if how == self._solve_floor else self.f0, at) * valid
             Nk, lk, ub = how(idx, valid, Xk, fk, self.owner[idx], self.load[c], self.moment[c], c)
             Nf.ravel()[(idx * R + sel)[valid]] = Nk[valid]
             lam[:, sel] = lk
@@ -874,9 +875,9 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         if prob.chain is not None:
             tc = prob.torque(Nc, at)
             gaps = prob.gaps(tc, at, lk)
-            if prob.rigid.any():  # a set solved on the floor's springs alone is judged on its own sag
+            if prob.rigid.any():  # a set solved on the floor's springs alone is judged without the sag
                 r = prob.rigid
-                gaps[:, r] = prob.f0[:, cols[r]] - lk[0, r] - lk[1, r] * Xc[:, r]
+                gaps[:, r] = Zc[:, r] - lk[0, r] - lk[1, r] * Xc[:, r]
         else:
             tc = None
             gaps = Zc - lk[0] - lk[1] * Xc
