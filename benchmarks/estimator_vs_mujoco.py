@@ -1,6 +1,11 @@
 """The torque estimator against a physics engine (MuJoCo, through ``gaitc.sim``).
 
     python benchmarks/estimator_vs_mujoco.py [--all]
+    python benchmarks/estimator_vs_mujoco.py --matrix [--quick] [--half tuning|held-out]
+
+``--matrix``: the fidelity matrix of issue 12 (``MATRIX``, below): bodies and gaits the estimator
+was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 20 ms sustained
+peak), with the goal figures per case, per half and per gait family.
 
 For each case: MuJoCo's sustained peak torque per joint (torque averaged over the same window
 the estimator uses, 20 ms or one sample), the estimator's (stick friction), and their ratio
@@ -76,13 +81,242 @@ def run(label: str, gait: str, kw: dict, stall: float | None) -> np.ndarray:
     return ratio
 
 
+# ============================================================================ the matrix
+#
+# A deterministic design (seeded, fixed before any result was seen): for each gait family a Latin
+# hypercube over the named axes, cases numbered within their family; even numbers are the tuning
+# half, odd numbers the held-out half (measured only, never tuned on). Axes: amplitude 15-45 deg
+# (flapping, a small-amplitude roll by definition: 10-20 deg), waves K 0.5-3 (at most a third of
+# the joints in the wave's plane per wave; rolling gaits 0.5-1), speed x0.5-x2 of the family's
+# built-in gait, floor friction 0.1-0.8, link mass x0.5-x3 of 1 kg per metre of body, 8-32 links,
+# box cross-sections from flat (6 x 2 cm) to tall (3 x 6 cm), servo yield at stall 0.25-5 deg.
+# Servos are strong enough not to saturate (stall four times w s^2 / 8 for a body of w N/m over a
+# wave's length s, and at least 3 m g l N for N links of mass m, length l; where MuJoCo's servos
+# still hold their stall torque for 0.1 s the case is run again with 2.5 and 6 times that), so the
+# comparison is of the dynamics, not of a clamp (sat.: joints saturated in the run reported).
+
+#: family -> (gait file, plane of the body, cases, base frequency Hz, amplitude range deg, K range)
+FAMILIES = {
+    "wave (planar)": ("traveling-wave", "planar", 6, 0.25, (15.0, 45.0), (0.5, 3.0)),
+    "wave (spatial)": ("traveling-wave", "spatial", 4, 0.25, (15.0, 45.0), (0.5, 3.0)),
+    "serpentine": ("serpentine", "spatial", 4, 0.5, (15.0, 45.0), (0.5, 3.0)),
+    "sidewinding": ("sidewinding", "spatial", 4, 0.25, (15.0, 45.0), (0.5, 3.0)),
+    "flapping": ("flapping", "spatial", 4, 0.3, (10.0, 20.0), (0.5, 1.0)),
+    "linear rolling": ("linear-rolling", "spatial", 4, 0.3, (15.0, 45.0), (0.5, 1.0)),
+}
+SECTIONS = {"flat 6x2": (0.06, 0.02), "4x4": (0.04, 0.04), "3.3x5.5": (0.033, 0.055), "tall 3x6": (0.03, 0.06)}
+SEED = 12
+DURATION, RAMP, RATE = 8.0, 1.0, 100.0
+WITHIN, LOW, HIGH = 0.25, 0.9, 1.35  # the goal: joints within 25 %, the largest joint 0.9-1.35x
+STRENGTHS = (1.0, 2.5, 6.0)  # stall torque factors tried in turn (a saturating servo clamps the peak)
+RATED = 0.1  # joints whose MuJoCo peak is under this share of the case's largest are not rated
+
+
+@dataclasses.dataclass(frozen=True)
+class Case:
+    family: str
+    number: int  # within the family
+    links: int
+    section: str
+    link_length: float
+    mass: float  # x of 1 kg/m
+    deflection: float  # deg
+    amplitude: float  # deg
+    waves: float
+    speed: float  # x the family's base frequency
+    friction: float
+
+    @property
+    def half(self) -> str:
+        return "tuning" if self.number % 2 == 0 else "held-out"
+
+    @property
+    def label(self) -> str:
+        return (f"{self.family} #{self.number}: {self.links} links {self.section} {self.link_length * 100:.0f} cm, "
+                f"m x{self.mass:.2f}, yield {self.deflection:.2f} deg, A {self.amplitude:.0f} deg, "
+                f"K {self.waves:.2f}, f x{self.speed:.2f}, mu {self.friction:.2f}")
+
+
+def _lhs(rng: np.random.Generator, n: int, d: int) -> np.ndarray:
+    """(n, d) in [0, 1): one sample in each of n strata per axis, strata shuffled per axis."""
+    u = (np.arange(n)[:, None] + rng.random((n, d))) / n
+    for k in range(d):
+        u[:, k] = u[rng.permutation(n), k]
+    return u
+
+
+def matrix_cases() -> list[Case]:
+    rng = np.random.default_rng(SEED)
+    cases = []
+    names = list(SECTIONS)
+    for family, (_, plane, n, _, amp, kr) in FAMILIES.items():
+        u = _lhs(rng, n, 9)
+        for i in range(n):
+            links = 8 + int(u[i, 0] * 25)  # 8 .. 32
+            if plane == "spatial":
+                links = min(links + 1 - links % 2, 31)  # an odd count: pitch/yaw joint pairs
+            per_plane = links if plane == "planar" else (links - 1) // 2
+            k_hi = min(kr[1], per_plane / 3)
+            cases.append(Case(
+                family, i, links, names[int(u[i, 1] * len(names))], (0.07, 0.1)[int(u[i, 2] * 2)],
+                float(0.5 * 6.0 ** u[i, 3]), float(0.25 * 20.0 ** u[i, 4]), float(amp[0] + (amp[1] - amp[0]) * u[i, 5]),
+                float(kr[0] + (k_hi - kr[0]) * u[i, 6]), float(0.5 * 4.0 ** u[i, 7]), float(0.1 + 0.7 * u[i, 8])))
+    return cases
+
+
+def matrix_profile(case: Case, strength: float = 1.0):
+    """The case's body: equal box links (solid boxes' inertia), pitch or pitch/yaw joints."""
+    import math
+
+    from gaitc.model import Controller, Joint, Link, Profile, Servo
+
+    width, height = SECTIONS[case.section]
+    l = case.link_length
+    m = case.mass * 1.0 * l
+    inertia = (m * (width**2 + height**2) / 12, m * (l**2 + height**2) / 12, m * (l**2 + width**2) / 12)
+    links = tuple(Link(f"l{k}", l, m, (l, width, height), inertia) for k in range(case.links))
+    weight = m / l * 9.81  # N per m of body
+    span = min(case.links * l, case.links * l / case.waves)  # a wave's length, at most the body
+    stall = strength * max(3.0 * weight * l * l * case.links, 0.5 * weight * span * span)  # 4 w span^2 / 8
+    servo = Servo(range=(-math.pi / 2, math.pi / 2), max_speed=20.0, stall_torque=stall, torque_margin=0.8,
+                  stall_deflection=math.radians(case.deflection))
+    plane = FAMILIES[case.family][1]
+    axes = ["pitch" if plane == "planar" or j % 2 == 0 else "yaw" for j in range(case.links - 1)]
+    joints = tuple(Joint(f"j{j + 1}", a, servo, j) for j, a in enumerate(axes))
+    name = f"matrix-{case.family.split()[0]}-{case.number}"
+    return Profile(name, case.label, links, joints, Controller("maestro", 115200, RATE))
+
+
+def matrix_trajectory(case: Case, profile):
+    gait, _, _, base, _, _ = FAMILIES[case.family]
+    overrides = {"waves": round(case.waves, 4), "motion.frequency": f"{base * case.speed:.6g}Hz",
+                 "motion.duration": f"{DURATION}s", "motion.ramp": f"{RAMP}s", "friction": round(case.friction, 4),
+                 "rate": f"{RATE}Hz"}
+    if case.family == "sidewinding":  # its vertical wave half the lateral one, as the built-in gait
+        overrides["amplitude.yaw"] = f"{case.amplitude:.4g}deg"
+        overrides["amplitude.pitch"] = f"{case.amplitude / 2:.4g}deg"
+    else:
+        overrides["amplitude"] = f"{case.amplitude:.4g}deg"
+    traj, _ = compile_gait(gait, profile, overrides=overrides)
+    return traj
+
+
+def _timestep(profile) -> float:
+    """s: MuJoCo's step, short enough for the stiffest local mode (a link turning about its centre
+    between two servos: w = sqrt(2 kp / (I + armature)), w dt <= 0.35); at most 1 ms."""
+    from gaitc.sim.mjcf import SimSettings, joint_gains
+
+    kp, _ = joint_gains(profile, SimSettings())
+    link = profile.links[len(profile.links) // 2]
+    inertia = link.inertia[1] + SimSettings().armature
+    return float(min(0.001, max(2e-5, 0.35 / np.sqrt(2 * kp.max() / inertia))))
+
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    case: Case
+    simulated: np.ndarray
+    estimated: np.ndarray
+    rated: np.ndarray
+    saturated: int
+    seconds: float
+    stall: float  # N m, the servos' stall torque in the run reported
+
+    @property
+    def ratio(self) -> np.ndarray:
+        return self.estimated / np.maximum(self.simulated, 1e-12)
+
+    @property
+    def share(self) -> float:
+        r = self.ratio[self.rated]
+        return float(np.mean(np.abs(r - 1) <= WITHIN)) if r.size else float("nan")
+
+    @property
+    def largest(self) -> float:
+        return float(self.estimated.max() / max(self.simulated.max(), 1e-12))
+
+    @property
+    def worst(self) -> float:
+        r = self.ratio[self.rated]
+        return float(r[np.argmax(np.abs(np.log(r)))]) if r.size else float("nan")
+
+    @property
+    def met(self) -> bool:
+        return self.share >= 0.9 and LOW <= self.largest <= HIGH
+
+
+def run_case(case: Case) -> Outcome:
+    from gaitc.sim.mjcf import SimSettings
+    from gaitc.sim.run import simulate
+
+    t0 = time.process_time()
+    for strength in STRENGTHS:  # stronger servos (and as much stiffer) until MuJoCo's never saturate
+        profile = matrix_profile(case, strength)
+        traj = matrix_trajectory(case, profile)
+        sim = simulate(traj, profile, SimSettings(timestep=_timestep(profile)), estimate=False)
+        if not any(j.saturated for j in sim.joints):
+            break
+    seconds = time.process_time() - t0
+    est = estimate(traj, profile, Environment.from_meta(traj.meta))
+    simulated = np.array([j.peak_torque for j in sim.joints])
+    rated = simulated >= RATED * simulated.max()
+    return Outcome(case, simulated, est.peak_torque.copy(), rated, sum(j.saturated for j in sim.joints), seconds,
+                   profile.joints[0].servo.stall_torque)
+
+
+def _summary(rows: list[Outcome]) -> str:
+    if not rows:
+        return "-"
+    share = np.mean([o.share for o in rows])
+    joints = np.concatenate([np.abs(o.ratio[o.rated] - 1) <= WITHIN for o in rows])
+    largest = [o.largest for o in rows]
+    worst = min((o.worst for o in rows), key=lambda r: -abs(np.log(r)))
+    return (f"{len(rows)} cases, goal met on {sum(o.met for o in rows)}; "
+            f"joints within 25 %: {100 * joints.mean():.0f} % "
+            f"(case mean {100 * share:.0f} %); largest joint {min(largest):.2f}-{max(largest):.2f}x; "
+            f"worst joint {worst:.2f}x")
+
+
+def matrix(quick: bool, half: str | None) -> None:
+    cases = matrix_cases()
+    if half:
+        cases = [c for c in cases if c.half == half]
+    if quick:  # the first case of each family in each half
+        cases = [c for c in cases if c.number < 2]
+    print(f"# estimator vs MuJoCo: {len(cases)} cases (ratio = estimate / MuJoCo, 20 ms sustained peaks; "
+          f"goal: >= 90 % of joints within 25 %, largest joint {LOW}-{HIGH}x)\n")
+    print("| case | half | within 25 % | largest joint | worst joint | MuJoCo peak N m | stall N m | sat. | met |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    done = []
+    for case in cases:
+        o = run_case(case)
+        done.append(o)
+        print(f"| {case.label} | {case.half} | {int(round(o.share * o.rated.sum()))} of {int(o.rated.sum())} | "
+              f"{o.largest:.2f} | {o.worst:.2f} | {o.simulated.max():.2f} | {o.stall:.1f} | {o.saturated} | "
+              f"{'yes' if o.met else 'no'} |", flush=True)
+    print("\n## summary\n")
+    for name in ("tuning", "held-out"):
+        print(f"* {name}: {_summary([o for o in done if o.case.half == name])}")
+    for family in FAMILIES:
+        for name in ("tuning", "held-out"):
+            rows = [o for o in done if o.case.family == family and o.case.half == name]
+            if rows:
+                print(f"* {family}, {name}: {_summary(rows)}")
+    print(f"\n(MuJoCo CPU {sum(o.seconds for o in done):.0f} s)")
+
+
 def main() -> None:
     try:
         import mujoco  # noqa: F401
     except ImportError:
         print("MuJoCo is not installed (pip install gaitc[sim]): nothing to compare against")
         return
-    for case in CASES + (MORE if "--all" in sys.argv[1:] else []):
+    args = sys.argv[1:]
+    if "--matrix" in args:
+        half = args[args.index("--half") + 1] if "--half" in args else None
+        matrix("--quick" in args, half)
+        return
+    for case in CASES + (MORE if "--all" in args else []):
         run(*case)
 
 
