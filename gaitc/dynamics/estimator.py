@@ -455,8 +455,9 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     travel = _cumtrapz(V, dt)
     # the kinks' impulses: on the new supports, at once (an impact) or over a hand-over
     pairs = np.stack([rock.a, rock.b], axis=1)
+    released = _releases(events, excess, pairs, ident, X, rx, rz, h, m[:, 0], robot.inertia[:, 1])
     windows = _windows(events, pairs, ident, split.normal, robot, points_first=True,
-                       corners=4 if body.boxed else 0, owner=owner)
+                       corners=4 if body.boxed else 0, owner=owner, released=released)
     # the travel's own kinks in the last column: it moves every link alike (no share in a
     # cantilever's windows)
     zero = np.zeros(1)
@@ -579,9 +580,41 @@ def _line_point_velocity(body: PlanarBody, ident: np.ndarray, sup: _LineSupports
     return (along(ahead) - along(behind)) / ((ahead - behind) * dt) * sup.valid
 
 
+def _releases(events: list[tuple[int, int]], excess: np.ndarray, pairs: np.ndarray, ident: np.ndarray,
+              X: np.ndarray, rx: np.ndarray, rz: np.ndarray, h: np.ndarray, m: np.ndarray,
+              Iy: np.ndarray) -> list[bool]:
+    """Per kink of a planar body: is it a release rather than an impact?
+
+    The floor gives an impact only where the body strikes it, pushing: the kink's impulse (the
+    normal impulse the floor must give, ``excess`` (E, 3N) of a_x, a_z, alpha per link, and its
+    moment) must have its centre on the supports the body rests on after it. Where it does not
+    (its centre beyond them, or it would have to pull), the kink is the rest's pivot passing to
+    another support while the old one lets go -- a release, which the body's compliance carries
+    smoothly (no struck point takes it: MuJoCo's contact forces show no spike there).
+    pairs (T, 2) the rest's support identities, ident/X (P, T) the candidate points' identities
+    and rest-frame X; rx, rz (N, T) link centres about the CoG; h (T,) the CoG's height.
+    """
+    out = []
+    N = m.size
+    for (_, k2), ex in zip(events, excess, strict=True):
+        ax, az, al = ex[:N] * m, ex[N:2 * N] * m, ex[2 * N:3 * N]
+        Fz = float(az.sum())
+        dL = float(rz[:, k2] @ ax - rx[:, k2] @ az + Iy @ al)
+        moment = -h[k2] * float(ax.sum()) - dL
+        on = np.isin(ident[:, k2], pairs[k2])
+        if Fz <= 0 or not on.any():
+            out.append(Fz <= 0)
+            continue
+        xs = X[on, k2]
+        centre = moment / Fz
+        slack = 1e-3 + 0.05 * (float(xs.max()) - float(xs.min()))
+        out.append(not (float(xs.min()) - slack <= centre <= float(xs.max()) + slack))
+    return out
+
+
 def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndarray, normal: np.ndarray,
              robot: _Robot, points_first: bool = False, corners: int = 0,
-             owner: np.ndarray | None = None) -> list[list[tuple]]:
+             owner: np.ndarray | None = None, released: list[bool] | None = None) -> list[list[tuple]]:
     """Where each kink's impulse goes (sample windows, see ``newton_euler.impulse``).
 
     supports: (T, S) material identities of the body's supports at every sample (-1: none); ident (T, P) of
@@ -617,7 +650,10 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
         on = normal[:, [k2 for _, k2 in events]] > 0  # (P, E)
         spans = list(zip(owner[on.argmax(axis=0)].tolist(), owner[P - 1 - on[::-1].argmax(axis=0)].tolist(),
                          on.any(axis=0).tolist(), strict=True))
-    for k1, k2 in events:
+    for i, (k1, k2) in enumerate(events):
+        if released is not None and released[i]:  # a release: over the elastic time before it
+            out.append([(max(0, k2 + 1 - impact), k2 + 1, 1.0)])
+            continue
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
         rocked = {p // corners for p in supports[k1 - 1].tolist() if p >= 0} if corners else set()
         start = None
