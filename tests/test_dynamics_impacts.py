@@ -13,8 +13,10 @@ import dataclasses
 import numpy as np
 import pytest
 
+from gaitc.dynamics import Environment, estimate
 from gaitc.dynamics.estimator import _cantilevers
 from gaitc.dynamics.newton_euler import impulse, second_derivative
+from tests._dynamics_support import make_profile, serpenoid, trajectory
 
 DT = 0.01
 
@@ -86,3 +88,21 @@ def test_chapter_body_head_half_matches_the_engine() -> None:
     ratio = np.array([j.peak_torque for j in sim.joints]) / est.peak_torque
     assert np.all(np.abs(ratio[2:6] - 1) <= 0.25), ratio
     assert np.all(np.abs(ratio[6:] - 1) <= 0.25), ratio
+
+
+def test_a_support_letting_go_takes_no_impulse():
+    # a long, low wave (17 links, K = 0.78): every so often the rest's pivot passes from the head
+    # (or tail) link to a trough link's face and the end lifts off. That kink of the rest is a
+    # release: the impulse would have to come from the end letting go (the old estimate put 12 N,
+    # more than the whole 8.8 N body, on the head link for one sample, and read joint 1 1.5x high)
+    n = 17
+    prof = make_profile(["pitch"] * (n - 1), length=0.1, mass=0.053, size=(0.1, 0.04, 0.04),
+                        inertia=0.053 * (0.01 + 0.0016) / 12)
+    servo = dataclasses.replace(prof.joints[0].servo, stall_torque=7.5, stall_deflection=np.radians(1.08))
+    prof = dataclasses.replace(prof, joints=tuple(dataclasses.replace(j, servo=servo) for j in prof.joints))
+    t = np.arange(801) / 100
+    L, K = 1.7, 0.78
+    s = 0.175 * L / K * np.where(t < 1, 0.5 * t * t, t - 0.5)
+    est = estimate(trajectory(prof, t, serpenoid(s, np.radians(29), K, n, L), s), prof, Environment(0.54))
+    weight = n * 0.053 * 9.81
+    assert est.normal_force[:, 0].max() < weight and est.normal_force[:, -1].max() < weight
