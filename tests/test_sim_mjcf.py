@@ -229,3 +229,26 @@ def test_torque_window_matches_the_estimators() -> None:
         np.testing.assert_allclose(sustained(x, rate, window), check_sustained(x, rate, window))
     assert effective_window(0.02, 30.0) == pytest.approx(1 / 30)
     assert effective_window(0.02, 100.0) == pytest.approx(0.02)
+
+
+def test_a_servo_at_its_force_limit_does_not_chatter() -> None:
+    """sim16-wave's 3.4 N m servos reach their limit; with implicitfast at 1 ms the clamped servo
+    lost its implicit damping and flipped between +-stall every step (23 % of the steps). The
+    default integrator resolves it at 1 ms as implicitfast does at 0.25 ms."""
+    from gaitc.compiler import compile_gait
+    from gaitc.sim.mjcf import SimSettings
+    from gaitc.sim.run import simulate
+
+    traj, prof = compile_gait("sim16-wave", duration=4.0, overrides={"motion.ramp": "0.4s"})
+    stall = np.array([j.servo.stall_torque for j in prof.joints])
+
+    def chatter(settings: SimSettings) -> tuple[float, np.ndarray]:
+        r = simulate(traj, prof, settings, toward="forward", estimate=False)
+        tq = r.torque
+        flips = (np.sign(tq[1:]) * np.sign(tq[:-1]) < 0) & (np.abs(tq[1:]) > 0.9 * stall)
+        return float(flips.mean()), np.array([j.peak_torque for j in r.joints])
+
+    share, peaks = chatter(SimSettings())
+    fine_share, fine_peaks = chatter(SimSettings(integrator="implicitfast", timestep=0.00025))
+    assert share < 1e-3 and fine_share < 1e-3
+    assert peaks == pytest.approx(fine_peaks, rel=0.1, abs=0.05 * stall.max())

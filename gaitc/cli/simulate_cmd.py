@@ -60,7 +60,7 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
 @click.option("--timestep", type=Quantity("time"), default="1ms", show_default=True,
               help="Physics time step.")
 @click.option("--integrator", type=click.Choice(["implicitfast", "implicit", "Euler", "RK4"]),
-              default="implicitfast", show_default=True)
+              default="implicit", show_default=True)
 @click.option("--solver", type=click.Choice(["Newton", "CG", "PGS"]), default="Newton", show_default=True)
 @click.option("--iterations", type=int, default=100, show_default=True, help="Constraint solver iterations.")
 @click.option("--cone", type=click.Choice(["elliptic", "pyramidal"]), default="elliptic", show_default=True,
@@ -71,7 +71,11 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
               "(default '0.005 1').")
 @click.option("--solimp", metavar="'D0 DW W'", help="Contact impedance (default '0.9 0.95 0.001').")
 @click.option("--kp", type=float, metavar="N_M_PER_RAD",
-              help="Servo stiffness for every joint (default: stall torque at 3 deg of error).")
+              help="Servo stiffness for every joint (default: stall_torque / stall_deflection per joint, "
+              "from the profile).")
+@click.option("--stall-deflection", type=Quantity("angle"), metavar="A",
+              help="The servos' yield at stall for every joint instead of the profile's servo.stall_deflection "
+              "(kp = stall torque / A).")
 @click.option("--kv", type=float, metavar="N_M_S_PER_RAD", help="Servo damping for every joint (default: "
               "critical for the lighter side of the body).")
 @click.option("--armature", type=float, default=1e-4, show_default=True, metavar="KG_M2",
@@ -90,7 +94,8 @@ def command(gait: str, profile: str | None, rate: float | None, duration: float 
             overrides: tuple[str, ...], export: str | None, export_only: bool, heights: tuple[float, ...],
             distances: tuple[float, ...], obstacle_width: float | None, toward: str, slope: float | None,
             friction: float | None, timestep: float, integrator: str, solver: str, iterations: int, cone: str,
-            condim: str, solref: str | None, solimp: str | None, kp: float | None, kv: float | None,
+            condim: str, solref: str | None, solimp: str | None, kp: float | None,
+            stall_deflection: float | None, kv: float | None,
             armature: float, settle: float, interpolation: str, window: float, tracking_tolerance: float,
             no_estimate: bool, as_json: bool, plot: str | None) -> None:
     """Simulate GAIT (or a compiled SEQUENCE) on its robot in MuJoCo (needs the sim extra).
@@ -116,7 +121,8 @@ def command(gait: str, profile: str | None, rate: float | None, duration: float 
     defaults = SimSettings()
     settings = SimSettings(
         timestep=timestep, integrator=integrator, solver=solver, iterations=iterations, cone=cone,
-        condim=int(condim), friction=friction, kp=kp, kv=kv, armature=armature, settle=settle,
+        condim=int(condim), friction=friction, kp=kp, stall_deflection=stall_deflection, kv=kv,
+        armature=armature, settle=settle,
         interpolation=interpolation, slope=slope,
         solref=_pair(solref, 2, "solref") or defaults.solref,  # type: ignore[arg-type]
         solimp=_pair(solimp, 3, "solimp") or defaults.solimp,  # type: ignore[arg-type]

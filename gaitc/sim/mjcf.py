@@ -61,7 +61,10 @@ class SimSettings:
     """
 
     timestep: float = 0.001
-    integrator: str = "implicitfast"
+    # implicit, not implicitfast: with implicitfast at 1 ms a servo at its force limit loses its
+    # implicit damping and chatters between +-stall every step (sim16-wave: 23 % of the steps, peaks
+    # twice the converged ones); implicit at 1 ms matches implicitfast at 0.25 ms
+    integrator: str = "implicit"
     solver: str = "Newton"
     iterations: int = 100
     tolerance: float = 1e-8
@@ -100,6 +103,10 @@ class SimSettings:
             value = getattr(self, name)
             if value is not None and value <= 0:
                 problems.append(f"{name} must be positive, got {value}")
+        if self.kp is not None and self.stall_deflection is not None:
+            problems.append("give kp or stall deflection, not both (kp = stall torque / stall deflection)")
+        if self.stall_deflection is not None and not 0 < self.stall_deflection <= math.radians(45):
+            problems.append(f"stall deflection {math.degrees(self.stall_deflection):g} deg is outside 0 .. 45 deg")
         if self.settle < 0 or self.armature < 0 or self.joint_damping < 0 or self.iterations < 1:
             problems.append("settle, armature and joint damping must be >= 0 and iterations >= 1")
         if self.slope is not None and abs(self.slope) >= math.pi / 2:
