@@ -24,6 +24,8 @@ servo:
   pulse: [500 us, 2500 us]
   max_speed: 300 deg/s
   stall_torque: 1.5 N m
+  stall_deflection: 3deg        # yield off target at stall torque: a digital hobby servo reaches full drive
+                                # a few degrees off its target (typical; the datasheets give no figure)
   torque_margin: 0.8
 controller:
   protocol: mini-ssc

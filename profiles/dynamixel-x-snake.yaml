@@ -18,6 +18,11 @@ servo:
   ticks: {centre: 2048, per_turn: 4096, min: 0, max: 4095}
   max_speed: 342 deg/s
   stall_torque: 1.4 N m
+  # Yield at stall with the factory gains (control table, Position P Gain(84) = 640, I = 0): the
+  # position loop drives PWM = KPP x error, KPP = 640 / 128 = 5 PWM counts per tick of error, and
+  # full drive (PWM Limit 885 = 100 %, which gives the stall torque) at 885 / 5 = 177 ticks =
+  # 177 x 360/4096 = 15.6 deg. A stiffer servo needs a higher P gain: 16383 (the maximum) gives 0.6 deg.
+  stall_deflection: 15.6deg
   torque_margin: 0.8
 controller:
   protocol: dynamixel2
