@@ -8,8 +8,9 @@ Checks (each finding names the joint or links, the time, the value and the limit
 * angular speed and acceleration, frame to frame (``limits``);
 * self-collision of non-adjacent links from their box sizes (``collision``);
 * the serial line budget of the controller's protocol (``budget``);
-* sustained joint torque against ``torque_margin x stall_torque`` and the floor's friction against
-  what the gait needs, from the built-in estimator (``torque``, ``gaitc.dynamics``).
+* sustained joint torque against ``torque_margin x stall_torque`` (a warning within the engine's
+  accuracy of it) and the floor's friction against what the gait needs, from a torque engine:
+  the built-in estimator (``gaitc.dynamics``) or MuJoCo (``engines``, ``torque``).
 
 Errors fail the check (``Report.ok`` is False, ``gaitc check`` exits 1); warnings and info do not.
 """
@@ -22,6 +23,7 @@ import numpy as np
 
 from gaitc.check.budget import Purpose, check_budget, resolve_wire_target
 from gaitc.check.collision import check_collisions
+from gaitc.check.engines import ENGINES, JointTorques, get_engine
 from gaitc.check.findings import Finding, chapter_joint
 from gaitc.check.limits import Motion, check_limits
 from gaitc.check.render import render_findings, render_report
@@ -33,12 +35,11 @@ from gaitc.model import Profile
 from gaitc.trajectory import Trajectory
 
 if TYPE_CHECKING:
-    from gaitc.dynamics import TorqueEstimate
     from gaitc.dynamics.environment import Environment
     from gaitc.targets import Target
 
-__all__ = ["DEFAULT_FRICTION", "Finding", "JointSummary", "Report", "render_findings", "render_report",
-           "resolve_environment", "run_checks"]
+__all__ = ["DEFAULT_FRICTION", "ENGINES", "Finding", "JointSummary", "JointTorques", "Report", "render_findings",
+           "render_report", "resolve_environment", "run_checks"]
 
 FrictionModel = Literal["stick", "chapter"]
 
@@ -54,13 +55,15 @@ def resolve_environment(traj: Trajectory, env: Environment | None = None) -> tup
     return Environment.from_meta(traj.meta), "gait" if "friction" in spec else "default"
 
 
-def _validate(traj: Trajectory, profile: Profile, friction_model: str, window: float, purpose: str) -> None:
+def _validate(traj: Trajectory, profile: Profile, friction_model: str, window: float, purpose: str,
+              engine: str) -> None:
     if len(traj.joints) != len(profile.joints):
         raise InputError(
             f"the sequence has {len(traj.joints)} joints, profile {profile.name} has {len(profile.joints)}"
         )
     if friction_model not in ("stick", "chapter"):
         raise InputError(f"friction model must be 'stick' or 'chapter', not {friction_model!r}")
+    get_engine(engine)  # an unknown name raises, naming the choices
     if purpose not in ("file", "wire"):
         raise InputError(f"purpose must be 'file' or 'wire', not {purpose!r}")
     if isinstance(window, bool) or not isinstance(window, (int, float)) or not (window >= 0 and np.isfinite(window)):
@@ -78,6 +81,7 @@ def run_checks(
     window: float = 0.02,
     purpose: Purpose = "file",
     target: Target | str | None = None,
+    engine: str = "estimator",
 ) -> Report:
     """Every check of ``traj`` (angles (T, J) rad) on ``profile`` and floor ``env``.
 
@@ -87,19 +91,22 @@ def run_checks(
     purpose: ``wire`` (streaming or wire bytes: the line budget is an error) or ``file`` (a warning)
     target:  the target (object or name) the sequence is for; its frame size sets the line budget
              when it is a wire target, else the profile's controller protocol does
+    engine:  where the joint torques come from: ``estimator`` (built in) or ``mujoco`` (the same
+             trajectory simulated on the same body; the ``sim`` extra), see ``gaitc.check.engines``
     """
     from gaitc.kinematics import link_frames
 
-    _validate(traj, profile, friction_model, window, purpose)
+    _validate(traj, profile, friction_model, window, purpose, engine)
     env, env_source = resolve_environment(traj, env)
     motion, findings = check_limits(traj, profile)
     frames = link_frames(profile, traj.angles)
     collisions, clearance = check_collisions(profile, frames.R, frames.p, traj.time)
     findings += collisions
     findings += check_budget(profile, traj.rate, purpose, target)
-    est, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames)
+    torques, sources, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine)
     findings += dynamic
-    required = np.asarray(est.required_friction, dtype=float)
+    required = (np.full(traj.samples, np.nan) if torques.required_friction is None
+                else np.asarray(torques.required_friction, dtype=float))
     reason = traj.meta.get("counter_example")
     if reason:
         findings.append(Finding("counter-example", "info", f"documented counter-example: {reason}"))
@@ -107,7 +114,8 @@ def run_checks(
     settings = {
         "gait": traj.provenance.gait, "profile": profile.name, "friction": env.friction,
         "friction_source": env_source, "slope": env.slope, "g": env.g, "friction_model": friction_model,
-        "window": window, "purpose": purpose,
+        "window": window, "engine": engine, "error_band": torques.band,
+        "engine_settings": torques.settings, "purpose": purpose,
         "target": None if target is None else getattr(target, "name", target),
         "line_protocol": None if wire is None else wire.name, "baud": profile.controller.baud,
         "rate": traj.rate, "samples": traj.samples, "duration": traj.duration,
@@ -115,9 +123,9 @@ def run_checks(
     finite = required[np.isfinite(required)]
     return Report(
         findings=sort_findings(findings),
-        joints=_summaries(traj, profile, motion, est),
-        energy_per_distance=float(est.energy_per_distance),
-        distance=float(est.distance),
+        joints=_summaries(traj, profile, motion, torques, sources),
+        energy_per_distance=float(torques.energy_per_distance),
+        distance=float(torques.distance),
         required_friction=float(finite.max()) if finite.size else float("nan"),
         settings=settings,
         clearance=clearance,
@@ -125,9 +133,10 @@ def run_checks(
 
 
 def _summaries(
-    traj: Trajectory, profile: Profile, m: Motion, est: TorqueEstimate
+    traj: Trajectory, profile: Profile, m: Motion, est: JointTorques, sources: tuple[str, ...]
 ) -> tuple[JointSummary, ...]:
     power = np.asarray(est.power)
+    share = est.impact_share
     peak_speed, peak_accel = m.peak_speed(), m.peak_accel()
     top, bottom = m.servo_angle.max(axis=0), m.servo_angle.min(axis=0)
     out = []
@@ -137,7 +146,9 @@ def _summaries(
             index=j, name=joint.name, chapter_joint=chapter_joint(j), axis=joint.axis,
             peak_torque=float(est.peak_torque[j]), raw_peak_torque=float(est.raw_peak[j]),
             rms_torque=float(est.rms_torque[j]), peak_time=float(est.peak_time[j]),
-            torque_limit=joint.servo.torque_limit,
+            peak_source=sources[j], impact_share=float(share[j]),
+            torque_limit=joint.servo.torque_limit, stall_torque=joint.servo.stall_torque,
+            stall_deflection=joint.servo.stall_deflection,
             peak_speed=float(peak_speed[j]), max_speed=joint.servo.max_speed,
             peak_accel=float(peak_accel[j]), max_accel=joint.servo.max_accel,
             peak_angle=float(np.abs(traj.angles[:, j]).max()),

@@ -80,7 +80,7 @@ def render_findings(report: Report, console: Console | None = None, max_rows: in
 
 def _joint_cells(report: Report) -> tuple[list[str], list[list[tuple[str, bool]]]]:
     """Column heads and, per joint, (cell text, over-limit?) pairs for the joints table."""
-    heads = ["joint", "chapter", "name", "axis", "torque N m", "limit", "raw", "rms", "t peak",
+    heads = ["joint", "chapter", "name", "axis", "torque N m", "limit", "raw", "rms", "t peak", "peak from",
              "speed °/s", "limit", "accel °/s²", "angle range °", "servo range °", "margin °"]
     rows = []
     for j in report.joints:
@@ -90,7 +90,7 @@ def _joint_cells(report: Report) -> tuple[list[str], list[list[tuple[str, bool]]
             (str(j.index), False), (str(j.chapter_joint), False), (j.name, False), (j.axis, False),
             (f"{j.peak_torque:.3f}", j.peak_torque > j.torque_limit), (f"{j.torque_limit:.3f}", False),
             (f"{j.raw_peak_torque:.3f}", False), (f"{j.rms_torque:.3f}", False),
-            (f"{j.peak_time:.2f}", False),
+            (f"{j.peak_time:.2f}", False), (j.peak_source, False),
             (f"{deg(j.peak_speed):.0f}", j.peak_speed > j.max_speed), (f"{deg(j.max_speed):.0f}", False),
             (f"{deg(j.peak_accel):.0f}" + ("" if j.max_accel is None else f" / {deg(j.max_accel):.0f}"),
              accel_over),
@@ -111,6 +111,7 @@ def _totals(report: Report) -> str:
          f"{s.get('friction_source')})" if math.isfinite(report.required_friction)
          else f"floor mu {s.get('friction')}"),
         f"model {s.get('friction_model')}, window {s.get('window', 0) * 1000:.0f} ms",
+        _engine(s),
     ]
     c = report.clearance
     if c is not None:
@@ -118,6 +119,14 @@ def _totals(report: Report) -> str:
                      if c.separation >= 0 else
                      f"deepest overlap {-c.separation * 1000:.1f} mm (links {c.links[0]} & {c.links[1]})")
     return "; ".join(parts)
+
+
+def _engine(s: dict) -> str:
+    engine = s.get("engine", "estimator")
+    band = s.get("error_band") or 0.0
+    if engine == "estimator":
+        return f"torques from the estimator (±{band:.0%}; `--engine mujoco` to verify)"
+    return f"torques from {engine}" + (f" (±{band:.0%})" if band else "")
 
 
 def render_report(report: Report, console: Console) -> None:
@@ -138,7 +147,7 @@ def render_report(report: Report, console: Console) -> None:
 
         table = Table(title=title, title_justify="left")
         for h in heads:
-            table.add_column(h, justify="right" if h not in ("name", "axis") else "left")
+            table.add_column(h, justify="right" if h not in ("name", "axis", "peak from") else "left")
         for r in rows:
             table.add_row(*(f"[bold red]{c}[/]" if bad else c for c, bad in r))
         console.print(table)

@@ -21,7 +21,11 @@ class JointSummary:
     """One joint's figures over the whole trajectory (SI units).
 
     peak_torque: sustained peak |torque| (window average), N m; raw_peak_torque unsmoothed;
-    peak_time: s, when the sustained peak happens; torque_limit = torque_margin x stall_torque.
+    peak_time: s, when the sustained peak happens; peak_source: ``impact`` (a blow: at least
+    ``engines.IMPACT_SHARE`` of the peak is gone in a 0.1 s average), ``sustained`` (a load held) or
+    ``none`` (under 1 % of the stall torque);
+    impact_share: that share; torque_limit = torque_margin x stall_torque, N m; stall_deflection:
+    rad the servo yields off its target at stall torque (its stiffness, profile data).
     peak_angle: largest |joint angle|, rad; servo_min/servo_max: the servo angle's extremes, rad;
     range_margin: rad from the nearest range end (negative: outside the range).
     peak_speed/peak_accel: largest |servo rate| (frame to frame), rad/s and rad/s^2.
@@ -36,7 +40,11 @@ class JointSummary:
     raw_peak_torque: float
     rms_torque: float
     peak_time: float
+    peak_source: str
+    impact_share: float
     torque_limit: float
+    stall_torque: float
+    stall_deflection: float
     peak_speed: float
     max_speed: float
     peak_accel: float

@@ -1,11 +1,12 @@
-"""Torque and friction findings from the built-in estimator (``gaitc.dynamics.estimate``).
+"""Torque and friction findings from an engine's joint torques (``gaitc.check.engines``).
 
 A servo rides through brief spikes (tipping from one support to the next) but stalls under a
 sustained load, so the check compares the torque averaged over a short window (``window`` s,
-centred) with ``torque_margin x stall_torque``. The floor's friction is compared with what the
-gait needs (stick model): where the supports would need more than mu they slide, and a wave that
-relies on them gripping stops pushing the body along. The robot then slips rather than breaks, so
-that finding is a warning.
+centred) with ``torque_margin x stall_torque``. An engine is only as sure as its measured accuracy
+(``band``): a sustained peak under the limit but within that band of it is a warning, not a silent
+pass. The floor's friction is compared with what the gait needs (stick model): where the supports
+would need more than mu they slide, and a wave that relies on them gripping stops pushing the body
+along. The robot then slips rather than breaks, so that finding is a warning.
 """
 
 from __future__ import annotations
@@ -19,8 +20,11 @@ from gaitc.model import Profile
 from gaitc.trajectory import Trajectory
 
 if TYPE_CHECKING:
-    from gaitc.dynamics import Environment, TorqueEstimate
+    from gaitc.check.engines import JointTorques
+    from gaitc.dynamics import Environment
     from gaitc.kinematics import Frames
+
+_ENGINE_LABEL = {"estimator": "the estimator", "mujoco": "MuJoCo"}
 
 
 def sustained(torque: np.ndarray, rate: float, window: float) -> np.ndarray:
@@ -36,31 +40,44 @@ def sustained(torque: np.ndarray, rate: float, window: float) -> np.ndarray:
 
 
 def check_torque(
-    series: np.ndarray, time: np.ndarray, profile: Profile, raw: np.ndarray | None = None
+    series: np.ndarray, time: np.ndarray, profile: Profile, raw: np.ndarray | None = None, *,
+    band: float = 0.0, sources: tuple[str, ...] | None = None, engine: str = "estimator",
 ) -> list[Finding]:
     """``torque`` errors where the sustained |torque| (T, J) N m exceeds the servo's
     ``torque_margin x stall_torque``: first time, the peak and when it happens. A joint whose
-    torque the estimator could not give (not finite) is a ``torque-unknown`` error: an
-    unverified load is not a safe one."""
+    torque the engine could not give (not finite) is a ``torque-unknown`` error: an unverified
+    load is not a safe one. A joint within the limit whose peak, read ``band`` (a share) higher,
+    would be over it is a ``torque-near-limit`` warning. ``sources``: per joint ``impact`` or
+    ``sustained`` (or ``none``), named in the messages; ``engine``: who computed the torques."""
     limit = np.array([j.servo.torque_limit for j in profile.joints], dtype=float)
     mag = np.abs(np.asarray(series, dtype=float))
     finite = np.isfinite(mag)
     over = finite & (np.where(finite, mag, 0.0) > limit * (1 + 1e-12))
+    who = _ENGINE_LABEL.get(engine, engine)
     out: list[Finding] = []
     for j, joint in enumerate(profile.joints):
+        what = "" if sources is None else f"; its peak is {_SOURCE_TEXT[sources[j]]}"
         if not finite[:, j].all():
             bad = int(np.argmax(~finite[:, j]))
             out.append(joint_finding(
                 "torque-unknown", "error",
-                f"the estimator gave no finite torque at {int((~finite[:, j]).sum())} of {len(time)} "
+                f"{who} gave no finite torque at {int((~finite[:, j]).sum())} of {len(time)} "
                 f"samples (first at t={time[bad]:.3f} s)",
                 j, joint.name, time=float(time[bad]), limit=float(limit[j]), unit="N m",
             ))
-        if not over[:, j].any():
-            continue
-        first = int(over[:, j].argmax())
         worst = int(np.argmax(np.where(finite[:, j], mag[:, j], -np.inf)))
         v = float(mag[worst, j])
+        if not over[:, j].any():
+            if band > 0 and finite[:, j].any() and v * (1 + band) > limit[j] * (1 + 1e-12):
+                out.append(joint_finding(
+                    "torque-near-limit", "warning",
+                    f"sustained torque {v:.3f} N m (t={time[worst]:.3f} s) is within {who}'s "
+                    f"±{band:.0%} of the limit {limit[j]:.3f} N m (it may be up to {v * (1 + band):.3f} N m"
+                    f"{what}): verify with `gaitc check --engine mujoco`",
+                    j, joint.name, time=float(time[worst]), value=v, limit=float(limit[j]), unit="N m",
+                ))
+            continue
+        first = int(over[:, j].argmax())
         extra = ""
         if raw is not None:
             raw_j = np.abs(np.asarray(raw, dtype=float)[:, j])
@@ -69,7 +86,7 @@ def check_torque(
             "torque", "error",
             f"sustained torque {v:.3f} N m exceeds {joint.servo.torque_margin:g} x stall "
             f"{joint.servo.stall_torque:.3f} N m = {limit[j]:.3f} N m (first at t={time[first]:.3f} s, "
-            f"peak at t={time[worst]:.3f} s{extra})",
+            f"peak at t={time[worst]:.3f} s{extra}{what})",
             j, joint.name, time=float(time[first]), value=v, limit=float(limit[j]), unit="N m",
         ))
     return out
@@ -96,17 +113,24 @@ def check_friction(required: np.ndarray, time: np.ndarray, mu: float) -> list[Fi
 
 def check_dynamics(
     traj: Trajectory, profile: Profile, env: Environment, friction_model: str = "stick", window: float = 0.02,
-    frames: Frames | None = None,
-) -> tuple[TorqueEstimate, list[Finding]]:
-    """Run the estimator on ``traj`` and return it with its ``torque`` (and ``torque-unknown``)
-    findings and, for the stick model, the ``friction`` finding. The chapter model assumes the
-    body slides along its curve everywhere, so a friction need is not a finding there.
+    frames: Frames | None = None, engine: str = "estimator",
+) -> tuple[JointTorques, tuple[str, ...], list[Finding]]:
+    """Run the torque ``engine`` (``gaitc.check.engines``) on ``traj`` and return its torques, where
+    each joint's peak comes from (``peak_sources``) and the ``torque`` (``torque-unknown``,
+    ``torque-near-limit``) findings, the engine's own findings
+    and, for the stick model where the engine gives it, the ``friction`` finding. The chapter model
+    assumes the body slides along its curve everywhere, so a friction need is not a finding there.
     ``frames``: the trajectory's forward kinematics, when already computed."""
-    from gaitc.dynamics import estimate
+    from gaitc.check.engines import get_engine, peak_sources
 
-    est = estimate(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
-    # the estimate's own sustained series: the same window as ``sustained``, computed once
-    findings = check_torque(est.sustained_torque, traj.time, profile, raw=est.torque)
-    if friction_model == "stick":
-        findings += check_friction(np.asarray(est.required_friction, dtype=float), traj.time, env.friction)
-    return est, findings
+    torques = get_engine(engine)(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
+    sources = peak_sources(torques, np.array([j.servo.stall_torque for j in profile.joints], dtype=float))
+    findings = check_torque(torques.sustained, torques.time, profile, raw=torques.torque, band=torques.band,
+                            sources=sources, engine=torques.engine)
+    findings += torques.findings
+    if friction_model == "stick" and torques.required_friction is not None:
+        findings += check_friction(torques.required_friction, traj.time, env.friction)
+    return torques, sources, findings
+
+
+_SOURCE_TEXT = {"impact": "an impact", "sustained": "the sustained load", "none": "no load to speak of"}

@@ -29,13 +29,16 @@ from gaitc.cli.common import (
 @set_option
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object (docs/check.md) instead of tables.")
+@click.option("--engine", type=click.Choice(["estimator", "mujoco"]), default="estimator", show_default=True,
+              help="Where the joint torques come from: the built-in estimator, or the same trajectory "
+              "simulated in MuJoCo on the same body (sim extra: pip install 'gaitc[sim]').")
 def command(gait: str, profile: str | None, friction: float | None, friction_model: str, window: float,
             target: str | None, rate: float | None, duration: float | None, overrides: tuple[str, ...],
-            as_json: bool) -> None:
+            as_json: bool, engine: str) -> None:
     """Check GAIT|SEQUENCE against every servo limit, self-collision, the serial line budget and
-    the torque estimator.
+    the joint torques (from the built-in estimator, or with --engine mujoco from a MuJoCo run).
 
-    Exit 0 when clean, 1 when a check fails (errors), 2 on bad input.
+    Exit 0 when clean, 1 when a check fails (errors), 2 on bad input or a missing extra.
     """
     from dataclasses import replace
 
@@ -54,7 +57,8 @@ def command(gait: str, profile: str | None, friction: float | None, friction_mod
 
         tgt = get_target(target)
     report = run_checks(traj, prof, env, friction_model=friction_model, window=window,  # type: ignore[arg-type]
-                        purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt)
+                        purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
+                        engine=engine)
     if as_json:
         click.echo(report.to_json())
     else:

@@ -22,13 +22,16 @@ class MissingExtraError(GaitcError):
     """An optional dependency is not installed; the message says which extra brings it."""
 
 
-def require_mujoco() -> ModuleType:
-    """The ``mujoco`` module, or a clear error (exit 2) saying how to install it."""
+def require_mujoco(purpose: str = "gaitc simulate") -> ModuleType:
+    """The ``mujoco`` module, or a clear error (exit 2) saying how to install it.
+
+    purpose: what needs it, for the message (``gaitc simulate``, ``gaitc check --engine mujoco``).
+    """
     try:
         import mujoco
     except ImportError as exc:
         raise MissingExtraError(
-            f"gaitc simulate needs the MuJoCo physics engine, which is not installed "
+            f"{purpose} needs the MuJoCo physics engine, which is not installed "
             f"({exc}); install it with: {INSTALL_HINT}"
         ) from None
     return mujoco

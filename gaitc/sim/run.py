@@ -68,6 +68,7 @@ class JointOutcome:
     stall_torque: float
     saturated_fraction: float  # of the trajectory's time at +-stall torque
     saturated: bool  # at stall torque for SUSTAIN or longer at a stretch
+    saturated_time: float | None  # when the first such stretch starts
     max_tracking_error: float
     lost_tracking: bool  # tracking error above the tolerance for SUSTAIN or longer
     lost_tracking_time: float | None
@@ -128,6 +129,7 @@ class SimResult:
     time: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # (S,) s trajectory time
     torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)  # (S, J) N m
     angles: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)  # (S, J) rad
+    joint_speed: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)  # (S, J) rad/s
     reference: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)  # (S, J) rad
     path_time: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # (P,) s
     path: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)  # (P, 3) m CoM
@@ -419,15 +421,6 @@ def effective_window(window: float, rate: float) -> float:
     return max(1, round(window * rate)) / rate
 
 
-def _longest_run(mask: np.ndarray) -> int:
-    """Length of the longest run of True in a 1-D mask."""
-    if not mask.any():
-        return 0
-    padded = np.concatenate([[0], mask.astype(int), [0]])
-    edges = np.flatnonzero(np.diff(padded))
-    return int((edges[1::2] - edges[0::2]).max())
-
-
 def _first_run(mask: np.ndarray, length: int) -> int | None:
     """Index where the first run of at least ``length`` True values starts, or None."""
     padded = np.concatenate([[0], mask.astype(int), [0]])
@@ -448,13 +441,15 @@ def _joint_outcomes(profile: Profile, rec: _Recorder, ref: np.ndarray, dt: float
         stall = joint.servo.stall_torque
         sat = np.abs(rec.torque[:, j]) >= stall * (1 - 1e-6)
         lost = _first_run(err[:, j] > tolerance, sustain)
+        held = _first_run(sat, sustain)
         k = int(np.argmax(smooth[:, j]))
         out.append(JointOutcome(
             name=joint.name, axis=joint.axis, peak_torque=float(smooth[k, j]),
             raw_peak_torque=float(np.abs(rec.torque[:, j]).max()),
             rms_torque=float(np.sqrt(np.mean(rec.torque[:, j] ** 2))), peak_time=k * dt,
             stall_torque=stall, saturated_fraction=float(sat.mean()),
-            saturated=_longest_run(sat) >= sustain, max_tracking_error=float(err[:, j].max()),
+            saturated=held is not None, saturated_time=None if held is None else held * dt,
+            max_tracking_error=float(err[:, j].max()),
             lost_tracking=lost is not None, lost_tracking_time=None if lost is None else lost * dt))
     return out
 
@@ -713,7 +708,7 @@ def run(prep: Prepared, *, window: float = WINDOW, tracking_tolerance: float = T
         floor_contact=[float(v) for v in rec.floor / max(steps, 1)],
         mean_links_touching=rec.touching / max(steps, 1), settings=info,
         frame=prep.frame | {"heading0": heading0}, warnings=warnings,
-        time=prep.time, torque=rec.torque, angles=rec.q, reference=prep.reference,
+        time=prep.time, torque=rec.torque, angles=rec.q, joint_speed=rec.qd, reference=prep.reference,
         path_time=rec.path_step[: rec.rows] * dt, path=rec.path[: rec.rows] - origin,
         links_path=rec.links[: rec.rows] - origin, mjcf=model.xml,
     )
