@@ -171,6 +171,8 @@ def test_estimator_engine_gives_the_estimates_own_figures() -> None:
     assert tq.peak_time == pytest.approx(est.peak_time)
     assert tq.raw_peak == pytest.approx(est.raw_peak) and tq.rms_torque == pytest.approx(est.rms_torque)
     assert tq.band == ESTIMATOR_BAND
+    # the estimator knows where its landings are: its own classification is the check's
+    assert peak_sources(tq) == tuple("impact" if b else "sustained" for b in est.peak_impact)
 
 
 def test_unknown_engine_is_bad_input() -> None:

@@ -166,7 +166,8 @@ def get_engine(name: str) -> Engine:
 @register("estimator")
 def estimator_torques(traj: Trajectory, profile: Profile, env: Environment, *, friction_model: str = "stick",
                       window: float = 0.02, frames: Frames | None = None) -> JointTorques:
-    """The built-in estimator's torques (``gaitc.dynamics.estimate``), at the trajectory's samples."""
+    """The built-in estimator's torques (``gaitc.dynamics.estimate``), at the trajectory's samples;
+    a peak is an impact where the estimator says its window overlaps a landing's transient."""
     from gaitc.dynamics import estimate
 
     est = estimate(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
@@ -175,6 +176,7 @@ def estimator_torques(traj: Trajectory, profile: Profile, env: Environment, *, f
         sustained=est.sustained_torque, power=est.power, energy_per_distance=float(est.energy_per_distance),
         distance=float(est.distance), required_friction=np.asarray(est.required_friction, dtype=float),
         band=ESTIMATOR_BAND,
+        peak_source=tuple("impact" if hit else "sustained" for hit in np.asarray(est.peak_impact, dtype=bool)),
     )
 
 
