@@ -455,7 +455,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     travel = _cumtrapz(V, dt)
     # the kinks' impulses: on the new supports, at once (an impact) or over a hand-over
     pairs = np.stack([rock.a, rock.b], axis=1)
-    released = _releases(events, excess, pairs, ident, X, rx, rz, h, m[:, 0], robot.inertia[:, 1])
+    released = _releases(events, excess, X, Z, robot.reach, rx, rz, h, m[:, 0], robot.inertia[:, 1])
     windows = _windows(events, pairs, ident, split.normal, robot, points_first=True,
                        corners=4 if body.boxed else 0, owner=owner, released=released)
     # the travel's own kinks in the last column: it moves every link alike (no share in a
@@ -580,35 +580,33 @@ def _line_point_velocity(body: PlanarBody, ident: np.ndarray, sup: _LineSupports
     return (along(ahead) - along(behind)) / ((ahead - behind) * dt) * sup.valid
 
 
-def _releases(events: list[tuple[int, int]], excess: np.ndarray, pairs: np.ndarray, ident: np.ndarray,
-              X: np.ndarray, rx: np.ndarray, rz: np.ndarray, h: np.ndarray, m: np.ndarray,
-              Iy: np.ndarray) -> list[bool]:
+def _releases(events: list[tuple[int, int]], excess: np.ndarray, X: np.ndarray, Z: np.ndarray, reach: float,
+              rx: np.ndarray, rz: np.ndarray, h: np.ndarray, m: np.ndarray, Iy: np.ndarray) -> list[bool]:
     """Per kink of a planar body: is it a release rather than an impact?
 
-    The floor gives an impact only where the body strikes it, pushing: the kink's impulse (the
-    normal impulse the floor must give, ``excess`` (E, 3N) of a_x, a_z, alpha per link, and its
-    moment) must have its centre on the supports the body rests on after it. Where it does not
-    (its centre beyond them, or it would have to pull), the kink is the rest's pivot passing to
-    another support while the old one lets go -- a release, which the body's compliance carries
-    smoothly (no struck point takes it: MuJoCo's contact forces show no spike there).
-    pairs (T, 2) the rest's support identities, ident/X (P, T) the candidate points' identities
-    and rest-frame X; rx, rz (N, T) link centres about the CoG; h (T,) the CoG's height.
+    The floor gives an impulse only by pushing, where the body can touch it: the kink's impulse
+    (the normal impulse the floor must give, from ``excess`` (E, 3N) of a_x, a_z, alpha per link,
+    and its moment) must have its centre within the points that can reach the floor (those the
+    servos' yield can bring down, ``reach`` above the lowest). Where it cannot be given at all
+    (its centre beyond every such point, or it would have to pull), no point of the body is
+    struck: the kink is the rest's pivot passing on while the old support lets go -- a release,
+    which the body's compliance carries smoothly (MuJoCo's contact forces show no spike there).
+    X, Z (P, T) the candidate points in the rest frame; rx, rz (N, T) link centres about the
+    CoG; h (T,) the CoG's height.
     """
     out = []
     N = m.size
     for (_, k2), ex in zip(events, excess, strict=True):
         ax, az, al = ex[:N] * m, ex[N:2 * N] * m, ex[2 * N:3 * N]
         Fz = float(az.sum())
-        dL = float(rz[:, k2] @ ax - rx[:, k2] @ az + Iy @ al)
-        moment = -h[k2] * float(ax.sum()) - dL
-        on = np.isin(ident[:, k2], pairs[k2])
-        if Fz <= 0 or not on.any():
-            out.append(Fz <= 0)
+        if Fz <= 0:
+            out.append(True)
             continue
-        xs = X[on, k2]
-        centre = moment / Fz
-        slack = 1e-3 + 0.05 * (float(xs.max()) - float(xs.min()))
-        out.append(not (float(xs.min()) - slack <= centre <= float(xs.max()) + slack))
+        dL = float(rz[:, k2] @ ax - rx[:, k2] @ az + Iy @ al)
+        centre = (-h[k2] * float(ax.sum()) - dL) / Fz
+        z = Z[:, k2]
+        xs = X[z <= z.min() + reach, k2]
+        out.append(not (float(xs.min()) <= centre <= float(xs.max())))
     return out
 
 
