@@ -1,34 +1,192 @@
-"""Output files are written whole or not at all: a temporary file beside the target, then rename."""
+"""Every file gaitc writes goes through ``write_atomic``: nothing half-written, nothing destroyed.
+
+- A regular file (or a new path) is written whole or not at all: a temporary file beside the real
+  target, fsync, then rename. A symlink is kept: the file it points to is replaced (the temporary
+  sits beside that file, so the rename never crosses file systems and never replaces the link).
+- Anything else that stands at the path (a character device such as a serial port or /dev/null, a
+  FIFO, /dev/stdout) is opened and written directly: renaming over it would destroy it.
+- The output may not be a file this run read (the gait, the profile, a sequence): ``note_input``
+  records each input as it is read and a write onto one of them is refused.
+- Temporary files are named ``.NAME.gaitc-PID-RANDOM.tmp``. They are removed on every exit path
+  this process controls; one left by a killed run (its process gone, or older than a day) is
+  removed by the next write into that folder.
+- An ``OSError`` becomes a gaitc error naming the path and the reason (``environment_error``):
+  exit 2, or 3 when the path is a device.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
-import tempfile
+import re
+import secrets
+import stat
+import time
 from pathlib import Path
 
-from gaitc.errors import InputError
+from gaitc.errors import GaitcError, HardwareError, InputError
+
+STALE_AGE_S = 24 * 3600.0  # a temporary this old is stale whoever made it
+_TEMP = re.compile(r"^\..+\.gaitc-(\d+)-[0-9a-f]+\.tmp$")
+_MAX_LINKS = 40
+
+_inputs: dict[tuple[int, int], str] = {}  # (st_dev, st_ino) of every file read in this run -> its path
+
+
+def note_input(path: str | Path) -> None:
+    """Remember that ``path`` was read as an input, so that no output of this run replaces it."""
+    with contextlib.suppress(OSError):
+        st = os.stat(path)
+        _inputs.setdefault((st.st_dev, st.st_ino), str(path))
+
+
+def forget_inputs() -> None:
+    """Start a new run (``gaitc.cli.main`` calls this first)."""
+    _inputs.clear()
+
+
+def _is_device(path: str | Path) -> bool:
+    try:
+        mode = os.stat(path).st_mode
+    except (OSError, ValueError):
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+
+
+def environment_error(exc: OSError, path: str | Path, action: str = "write") -> GaitcError:
+    """``exc`` met on ``path`` as the one-line error a user sees: exit 3 for a device, else 2."""
+    reason = exc.strerror or str(exc)
+    if exc.errno == errno.ENOENT and action == "write":
+        folder = os.path.dirname(os.fspath(path)) or "."
+        if not os.path.isdir(folder):
+            reason = f"the folder {folder} does not exist"
+    elif exc.errno == errno.ENOTDIR:
+        reason = "a part of the path is not a folder"
+    error_type = HardwareError if _is_device(path) else InputError
+    return error_type(f"cannot {action} {path}: {reason}")
+
+
+def _through_proc(path: str) -> bool:
+    return os.path.realpath(os.path.dirname(path) or ".").startswith("/proc/")
+
+
+def _resolve(path: str) -> tuple[str, bool]:
+    """(the path that is really written, write it directly?) after following symlinks.
+
+    Links into /proc (``/dev/stdout`` -> ``/proc/self/fd/1``) stand for an open file of some
+    process; that file is written in place, never replaced.
+    """
+    current = os.path.abspath(path)
+    for _ in range(_MAX_LINKS):
+        if _through_proc(current):
+            return current, True
+        if not os.path.islink(current):
+            return os.path.realpath(current), False
+        current = os.path.join(os.path.dirname(current), os.readlink(current))
+    raise OSError(errno.ELOOP, os.strerror(errno.ELOOP), path)
+
+
+def check_output(path: str | Path) -> None:
+    """Refuse early what ``write_atomic`` would refuse: a missing folder, a folder as the file, an input."""
+    text = os.fspath(path)
+    try:
+        real, direct = _resolve(text)
+        if direct:
+            return
+        for folder in (os.path.dirname(text) or ".", os.path.dirname(real)):
+            if not os.path.isdir(folder):
+                if os.path.exists(folder):
+                    raise InputError(f"cannot write {text}: {folder} is not a folder")
+                raise InputError(f"cannot write {text}: the folder {folder} does not exist")
+        st = os.stat(real) if os.path.lexists(real) else None
+    except OSError as exc:
+        raise environment_error(exc, text) from None
+    if st is not None:
+        if stat.S_ISDIR(st.st_mode):
+            raise InputError(f"cannot write {text}: it is a folder")
+        source = _inputs.get((st.st_dev, st.st_ino))
+        if source is not None:
+            raise InputError(f"cannot write {text}: it is the input {source}; give another output file")
 
 
 def write_atomic(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (readers see the old file or the new one, never half)."""
-    path = Path(path)
-    directory = path.parent if str(path.parent) else Path(".")
-    if not directory.is_dir():
-        raise InputError(f"cannot write {path}: the folder {directory} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    """Write ``data`` to ``path``: atomically for a file, directly for a device or FIFO (see module doc)."""
+    text = os.fspath(path)
+    check_output(text)
     try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written file gets the usual mode
+        real, direct = _resolve(text)
+        st = None if direct else (os.stat(real) if os.path.exists(real) else None)
+        if direct or (st is not None and not stat.S_ISREG(st.st_mode)):
+            _write_direct(real, data)
+            return
+        _replace(real, data, None if st is None else stat.S_IMODE(st.st_mode))
+    except OSError as exc:
+        raise environment_error(exc, text) from None
+
+
+def _write_direct(path: str, data: bytes) -> None:
+    fd = os.open(path, os.O_WRONLY | getattr(os, "O_NOCTTY", 0))
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+    finally:
+        os.close(fd)
+
+
+def _replace(real: str, data: bytes, mode: int | None) -> None:
+    """Write a temporary beside ``real``, then rename it over ``real`` (kept ``mode``, else the umask's)."""
+    folder = os.path.dirname(real)
+    remove_stale(folder)
+    name = os.path.basename(real)
+    while True:
+        tmp = os.path.join(folder, f".{name}.gaitc-{os.getpid()}-{secrets.token_hex(4)}.tmp")
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+            break
+        except FileExistsError:
+            continue
+    try:
+        if mode is None:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        os.fchmod(fd, mode)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException as exc:
-        with contextlib.suppress(FileNotFoundError):
+        os.replace(tmp, real)
+    finally:  # every exit path: an error, Ctrl-C, a signal handler's exception
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
-        if isinstance(exc, OSError):
-            raise InputError(f"cannot write {path}: {exc.strerror or exc}") from None
-        raise
+
+
+def remove_stale(folder: str | Path, now: float | None = None) -> list[str]:
+    """Remove gaitc temporaries in ``folder`` whose process is gone or that are a day old; their names."""
+    removed = []
+    now = time.time() if now is None else now
+    with contextlib.suppress(OSError):
+        for entry in os.scandir(folder):
+            m = _TEMP.match(entry.name)
+            if m is None:
+                continue
+            pid = int(m.group(1))
+            with contextlib.suppress(OSError):
+                if pid == os.getpid() or (_alive(pid) and now - entry.stat(follow_symlinks=False).st_mtime
+                                          < STALE_AGE_S):
+                    continue
+                os.unlink(entry.path)
+                removed.append(entry.name)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True

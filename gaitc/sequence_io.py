@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitc.errors import InputError, Location
+from gaitc.fileio import note_input
 from gaitc.model import Profile
 from gaitc.trajectory import JointInfo, Provenance, Trajectory
 
@@ -30,6 +31,7 @@ def load_sequence(path: str | Path, profile: Profile | None = None) -> Trajector
         if path.stat().st_size > MAX_BYTES:
             raise InputError(f"the file is larger than {MAX_BYTES:,} bytes", Location(str(path)))
         data = path.read_bytes()
+        note_input(path)  # no output of this run may replace it
     except FileNotFoundError:
         raise InputError("no such file", Location(str(path))) from None
     except OSError as exc:

@@ -13,6 +13,7 @@ from pathlib import Path
 import yaml
 
 from gaitc.errors import InputError, Location
+from gaitc.fileio import note_input
 
 MAX_FILE_BYTES = 1_000_000
 MAX_NODES = 200_000
@@ -141,6 +142,7 @@ def load_yaml_file(path: str | Path) -> object:
         if path.stat().st_size > MAX_FILE_BYTES:
             raise InputError(f"the file is larger than {MAX_FILE_BYTES} bytes", Location(str(path)))
         text = path.read_text(encoding="utf-8")
+        note_input(path)  # no output of this run may replace it
     except FileNotFoundError:
         raise InputError("no such file", Location(str(path))) from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from gaitc.check.findings import Finding
 from gaitc.check.report import Report
+from gaitc.cli.output import markup, printable
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -58,7 +59,7 @@ def render_findings(report: Report, console: Console | None = None, max_rows: in
                f"{len(report.warnings)} warning(s)")
     if not console.is_terminal:
         for f in shown:
-            console.print(plain_finding(f), markup=False, highlight=False, soft_wrap=True)
+            console.print(printable(plain_finding(f)), markup=False, highlight=False, soft_wrap=True)
         if more > 0:
             console.print(f"... and {more} more", markup=False, highlight=False)
         console.print(verdict, markup=False, highlight=False)
@@ -70,8 +71,9 @@ def render_findings(report: Report, console: Console | None = None, max_rows: in
         for col in ("severity", "code", "where", "time", "value", "limit", "message"):
             table.add_column(col, overflow="fold")
         for f in shown:
-            table.add_row(f.severity, f.code, f.where, _time(f.time), format_value(f.value, f.unit),
-                          format_value(f.limit, f.unit), f.message, style=_STYLE[f.severity])
+            cells = (f.severity, f.code, f.where, _time(f.time), format_value(f.value, f.unit),
+                     format_value(f.limit, f.unit), f.message)
+            table.add_row(*(markup(c) for c in cells), style=_STYLE[f.severity])
         console.print(table)
         if more > 0:
             console.print(f"... and {more} more")
@@ -135,21 +137,21 @@ def render_report(report: Report, console: Console) -> None:
     s = report.settings
     title = f"{s.get('gait', '')} on {s.get('profile', '')}: {s.get('samples')} frames at {s.get('rate')} Hz"
     if not console.is_terminal:
-        console.print(title, markup=False, highlight=False)
-        cells = [heads] + [[c + ("!" if bad else "") for c, bad in r] for r in rows]
+        console.print(printable(title), markup=False, highlight=False)
+        cells = [heads] + [[printable(c) + ("!" if bad else "") for c, bad in r] for r in rows]
         widths = [max(len(r[i]) for r in cells) for i in range(len(heads))]
         for r in cells:
             line = "  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True))
             console.print(line, markup=False, highlight=False, soft_wrap=True)
-        console.print(_totals(report), markup=False, highlight=False, soft_wrap=True)
+        console.print(printable(_totals(report)), markup=False, highlight=False, soft_wrap=True)
     else:
         from rich.table import Table
 
-        table = Table(title=title, title_justify="left")
+        table = Table(title=markup(title), title_justify="left")
         for h in heads:
             table.add_column(h, justify="right" if h not in ("name", "axis", "peak from") else "left")
         for r in rows:
-            table.add_row(*(f"[bold red]{c}[/]" if bad else c for c, bad in r))
+            table.add_row(*(f"[bold red]{markup(c)}[/]" if bad else markup(c) for c, bad in r))
         console.print(table)
-        console.print(_totals(report), highlight=False)
+        console.print(markup(_totals(report)), highlight=False)
     render_findings(report, console)

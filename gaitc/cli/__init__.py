@@ -6,6 +6,8 @@ message and an exit code; a traceback appears only with ``GAITC_DEBUG=1``.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import importlib
 import importlib.util
 import os
@@ -72,38 +74,118 @@ def cli() -> None:
     """gaitc: compile snake-robot gaits into checked servo motion.
 
     GAIT is a gait file or the name of a built-in gait; a profile is a file or a built-in name
-    (see `gaitc list`). Exit codes: 0 ok, 1 check violation, 2 bad input, 3 hardware, 130 Ctrl-C.
+    (see `gaitc list`). Exit codes: 0 ok, 1 check violation, 2 bad input or environment (a path
+    that cannot be read or written, a full disk), 3 hardware (a port or device), 130 Ctrl-C,
+    141 stdout closed by its reader (as in `gaitc check GAIT | head -1`), 70 a bug in gaitc.
     """
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the CLI, mapping every gaitc error to its message and exit code."""
+    """Entry point: run the CLI and exit with the documented code (docs/exit-codes.md).
+
+    This is the one place that turns failures into messages and exit codes: a ``GaitcError`` is its
+    message and code; the user's environment (a closed or full stdout, a path that cannot be read
+    or written) is exit 2 (3 for a device) with one line, or 141 quietly when the reader of stdout
+    has gone; anything else is a bug in gaitc: exit 70.
+    """
+    from gaitc import fileio
     from gaitc._heap import keep_freed_memory
-    from gaitc.errors import ExitCode, GaitcError
+    from gaitc.cli.output import std_streams
 
     keep_freed_memory()  # the checks' large temporaries: reuse the heap instead of faulting pages in
+    fileio.forget_inputs()
     debug = os.environ.get("GAITC_DEBUG") == "1"
+    with std_streams():
+        code = _run(argv, debug)
+    sys.exit(code)
+
+
+def _run(argv: list[str] | None, debug: bool) -> int:
+    """The exit code of ``gaitc ARGV``, with every message already written."""
+    from gaitc.cli.output import StreamError, printable
+    from gaitc.errors import ExitCode, GaitcError
+
     try:
-        rv = cli.main(args=argv, prog_name="gaitc", standalone_mode=False)
+        try:
+            rv = cli.main(args=argv, prog_name="gaitc", standalone_mode=False)
+            code = rv if isinstance(rv, int) else 0
+        except SystemExit as exc:  # a command's own exit (e.g. 1 after a refused compile)
+            code = _system_exit_code(exc)
+        sys.stdout.flush()  # what is still buffered fails here, not at interpreter exit
+        sys.stderr.flush()
+        return code
     except GaitcError as exc:
         if debug:
             raise
-        click.echo(f"gaitc: error: {exc}", err=True)
-        sys.exit(int(exc.exit_code))
-    except click.exceptions.Abort:
-        click.echo("gaitc: interrupted", err=True)
-        sys.exit(int(ExitCode.INTERRUPTED))
+        _say("gaitc: error: " + printable(str(exc), keep_newlines=True))
+        return int(exc.exit_code)
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        _say("gaitc: interrupted")
+        return int(ExitCode.INTERRUPTED)
     except click.ClickException as exc:
-        exc.show()
-        sys.exit(int(ExitCode.BAD_INPUT))
-    except KeyboardInterrupt:
-        click.echo("gaitc: interrupted", err=True)
-        sys.exit(int(ExitCode.INTERRUPTED))
+        with contextlib.suppress(OSError, StreamError):
+            exc.show()
+        return int(ExitCode.BAD_INPUT)
     except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
-    except Exception as exc:  # a bug in gaitc, not in the user's input
+        return exc.exit_code
+    except StreamError as exc:  # stdout or stderr itself failed
+        return _stream_failed(exc.stream, exc.error)
+    except OSError as exc:
         if debug:
             raise
-        click.echo(f"gaitc: internal error: {type(exc).__name__}: {exc} (rerun with GAITC_DEBUG=1)", err=True)
-        sys.exit(70)
-    sys.exit(rv if isinstance(rv, int) else 0)
+        return _environment_failed(exc)
+    except Exception as exc:  # a bug in gaitc, not in the user's input or environment
+        if debug:
+            raise
+        _say(f"gaitc: internal error: {type(exc).__name__}: {printable(str(exc))} (rerun with GAITC_DEBUG=1)")
+        return 70
+
+
+CLOSED_OUTPUT = 141  # 128 + SIGPIPE, as a shell reports a tool that wrote into a closed pipe
+
+
+def _stream_failed(stream: str, error: OSError) -> int:
+    """stdout/stderr could not be written: 141 quietly when its reader has gone, else exit 2."""
+    from gaitc.cli.output import discard_stream
+
+    discard_stream(stream)  # nothing more reaches it, also not the interpreter's flush at exit
+    if error.errno == errno.EPIPE:
+        return CLOSED_OUTPUT
+    if stream == "stdout":
+        _say(f"gaitc: error: cannot write to stdout: {error.strerror or error}")
+    return 2
+
+
+def _environment_failed(exc: OSError) -> int:
+    """An OSError nobody mapped: a path of the user's machine (exit 2, 3 for a device) or the disk."""
+    from gaitc.cli.output import printable
+    from gaitc.fileio import environment_error
+
+    if exc.errno == errno.EPIPE:  # stdout without the marking wrapper (in-process callers)
+        return _stream_failed("stdout", exc)
+    if exc.filename is None and exc.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS):
+        _say(f"gaitc: internal error: {type(exc).__name__}: {printable(str(exc))} (rerun with GAITC_DEBUG=1)")
+        return 70
+    if exc.filename is None:
+        _say(f"gaitc: error: cannot write: {exc.strerror}")
+        return 2
+    error = environment_error(exc, exc.filename, "write" if exc.errno == errno.ENOSPC else "access")
+    _say("gaitc: error: " + printable(str(error)))
+    return int(error.exit_code)
+
+
+def _system_exit_code(exc: SystemExit) -> int:
+    if exc.code is None:
+        return 0
+    if isinstance(exc.code, int):
+        return exc.code
+    _say(str(exc.code))
+    return 1
+
+
+def _say(line: str) -> None:
+    """One line on stderr; a stderr that cannot be written is left alone (the exit code remains)."""
+    from gaitc.cli.output import StreamError
+
+    with contextlib.suppress(OSError, StreamError):
+        click.echo(line, err=True)

@@ -62,20 +62,14 @@ def command(gait: str, profile: str | None, target: str | None, output: str | No
     from gaitc.check import render_findings, run_checks
     from gaitc.cli.output import warn
     from gaitc.errors import ExitCode
-    from gaitc.fileio import write_atomic
+    from gaitc.fileio import check_output, write_atomic
 
-    if output:
-        from pathlib import Path
-
-        from gaitc.errors import InputError
-
-        folder = Path(output).parent
-        if not folder.is_dir():
-            raise InputError(f"cannot write {output}: the folder {folder} does not exist")
     values = parse_overrides(overrides)
     if friction is not None:
         values["friction"] = friction
     traj, prof = load_input(gait, profile, rate, duration, values or None)
+    if output:
+        check_output(output)  # before the check's work: a missing folder, an input as the output
     tgt = _target_for(target, output)
     report = run_checks(traj, prof, None, friction_model=friction_model, window=window,
                         purpose="wire" if tgt.kind == "wire" else "file", target=tgt.name)

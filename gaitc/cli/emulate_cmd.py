@@ -57,8 +57,10 @@ def command(protocol: str, profile: str | None, record: Path | None, as_json: bo
         prof = load_profile(profile)
     if seconds is not None and not seconds > 0:
         raise InputError(f"--seconds must be > 0, got {seconds:g}")
-    if record is not None and not (record.parent if str(record.parent) else Path(".")).is_dir():
-        raise InputError(f"--record {record}: the folder {record.parent} does not exist")
+    if record is not None:
+        from gaitc.fileio import check_output
+
+        check_output(record)
     controller = VirtualController(protocol, prof, faults=tuple(Fault.parse(f) for f in faults), model=model)
 
     def ready(path: str) -> None:

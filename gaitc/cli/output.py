@@ -1,9 +1,48 @@
-"""Human output: rich tables on a terminal, plain tab-separated lines otherwise."""
+"""Human output: rich tables on a terminal, plain tab-separated lines otherwise.
+
+Text that came from a file (gait, profile and joint names, messages quoting them) reaches the
+terminal only through ``printable`` (control characters shown as escapes, so no escape sequence
+reaches the terminal and no name can forge a line) and, where rich parses markup, ``markup``.
+
+``std_streams`` marks a failure of stdout or stderr itself (a closed pipe, a full disk) as a
+``StreamError`` so that ``gaitc.cli.main`` can tell it from a bug.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import io
+import os
+import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+
+# C0 and C1 controls, DEL, and the Unicode line separators and bidirectional overrides
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+
+
+def _escape(m: re.Match[str]) -> str:
+    c = m.group()
+    return {"\t": "\\t", "\n": "\\n", "\r": "\\r"}.get(c) or (
+        f"\\x{ord(c):02x}" if ord(c) < 0x100 else f"\\u{ord(c):04x}")
+
+
+def printable(text: object, keep_newlines: bool = False) -> str:
+    """``text`` with every control character written as its escape (``\\x1b``, ``\\n``).
+
+    keep_newlines: keep line breaks (a multi-line message), escaping everything else.
+    """
+    s = str(text)
+    if keep_newlines:
+        return "\n".join(_CONTROL.sub(_escape, line) for line in s.split("\n"))
+    return _CONTROL.sub(_escape, s)
+
+
+def markup(text: object) -> str:
+    """``text`` for a rich string that is parsed as markup: printable, and ``[`` escaped."""
+    from rich.markup import escape
+
+    return escape(printable(text))
 
 
 def is_terminal() -> bool:
@@ -16,17 +55,17 @@ def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[obje
         from rich.console import Console
         from rich.table import Table
 
-        table = Table(title=title, title_justify="left")
+        table = Table(title=markup(title), title_justify="left")
         for col in columns:
-            table.add_column(col)
+            table.add_column(markup(col))
         for row in rows:
-            table.add_row(*(str(c) for c in row))
+            table.add_row(*(markup(c) for c in row))
         Console().print(table)
         return
-    print(f"# {title}")
-    print("\t".join(columns))
+    print(f"# {printable(title)}")
+    print("\t".join(printable(c) for c in columns))
     for row in rows:
-        print("\t".join(str(c) for c in row))
+        print("\t".join(printable(c) for c in row))
 
 
 def warn(message: str) -> None:
@@ -34,6 +73,98 @@ def warn(message: str) -> None:
     if sys.stderr.isatty():
         from rich.console import Console
 
-        Console(stderr=True).print(f"[bold red]{message}[/]")
+        Console(stderr=True).print(f"[bold red]{markup(message)}[/]")
     else:
-        print(message, file=sys.stderr)
+        print(printable(message, keep_newlines=True), file=sys.stderr)
+
+
+class StreamError(Exception):
+    """stdout or stderr could not be written (deliberately not an OSError: click maps EPIPE to 1)."""
+
+    def __init__(self, stream: str, error: OSError) -> None:
+        super().__init__(f"cannot write to {stream}: {error.strerror or error}")
+        self.stream = stream
+        self.error = error
+
+
+class _MarkedFD(io.RawIOBase):
+    """fd 1 or 2 as a raw stream whose write errors say which stream failed."""
+
+    def __init__(self, fd: int, stream: str) -> None:
+        super().__init__()
+        self._fd = fd
+        self.stream = stream
+        self.discard = False
+
+    def writable(self) -> bool:
+        return True
+
+    def fileno(self) -> int:
+        return self._fd
+
+    def isatty(self) -> bool:
+        return os.isatty(self._fd)
+
+    def write(self, data) -> int:  # type: ignore[override]
+        if self.discard:
+            return len(data)
+        try:
+            return os.write(self._fd, data)
+        except BlockingIOError:
+            raise
+        except OSError as exc:
+            raise StreamError(self.stream, exc) from None
+
+    def close(self) -> None:  # the process's fd stays open for whoever owns it
+        super().close()
+
+
+def _marked(original, stream: str):
+    try:
+        fd = original.fileno()
+    except (AttributeError, OSError, ValueError):
+        return None
+    buffer = io.BufferedWriter(_MarkedFD(fd, stream))
+    return io.TextIOWrapper(buffer, encoding=original.encoding, errors=original.errors,
+                            line_buffering=original.line_buffering, write_through=original.write_through)
+
+
+@contextlib.contextmanager
+def std_streams() -> Iterator[None]:
+    """Write the process's real stdout and stderr through marking wrappers; restore them after."""
+    saved = sys.stdout, sys.stderr
+    for name in ("stdout", "stderr"):
+        current = getattr(sys, name)
+        if current is getattr(sys, f"__{name}__") and current is not None:
+            wrapper = _marked(current, name)
+            if wrapper is not None:
+                with contextlib.suppress(OSError, ValueError):
+                    current.flush()
+                setattr(sys, name, wrapper)
+    try:
+        yield
+    finally:
+        for name, original in zip(("stdout", "stderr"), saved, strict=True):
+            current = getattr(sys, name)
+            if current is not original:
+                with contextlib.suppress(Exception):
+                    current.flush()
+                setattr(sys, name, original)
+
+
+def discard_stream(stream: str) -> None:
+    """Drop whatever is still buffered for ``stream`` and everything written to it from now on."""
+    current = getattr(sys, stream)
+    raw = getattr(getattr(current, "buffer", None), "raw", None)
+    if isinstance(raw, _MarkedFD):
+        raw.discard = True
+        with contextlib.suppress(Exception):
+            current.flush()
+    try:
+        fd = current.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    with contextlib.suppress(OSError):  # the original stream's buffer, flushed at interpreter exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)

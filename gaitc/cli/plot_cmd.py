@@ -101,6 +101,7 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
     from pathlib import Path
 
     from gaitc.errors import InputError
+    from gaitc.fileio import check_output
     from gaitc.plot import require_matplotlib
 
     require_matplotlib()
@@ -111,14 +112,12 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
         raise InputError(f"--animate writes a GIF: give -o FILE.gif, not {output!r}")
     elif suffix not in (".png", ".svg", ".pdf"):
         raise InputError(f"-o {output}: the figure is written as .png, .svg or .pdf (or .gif with --animate)")
-    folder = Path(output).parent
-    if str(folder) and not folder.is_dir():
-        raise InputError(f"cannot write {output}: the folder {folder} does not exist")
     if friction is not None and not friction >= 0:
         raise InputError(f"--friction must be >= 0, got {friction:g}")
     what = _what(what_text)
     size = _size(size_text)
     traj, prof = load_input(gait, profile, rate, duration, parse_overrides(overrides) or None)
+    check_output(output)
     est, sustained = _estimate(traj, prof, friction, friction_model, window,
                                needed=animate or "torques" in what or "shape" in what)
     world = est.world if est is not None else None

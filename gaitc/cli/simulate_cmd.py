@@ -118,6 +118,11 @@ def command(gait: str, profile: str | None, rate: float | None, duration: float 
     require_mujoco()
     values = parse_overrides(overrides)
     traj, prof = load_input(gait, profile, rate, duration, values or None)
+    from gaitc.fileio import check_output
+
+    for path in (export, plot):
+        if path:
+            check_output(path)
     defaults = SimSettings()
     settings = SimSettings(
         timestep=timestep, integrator=integrator, solver=solver, iterations=iterations, cone=cone,

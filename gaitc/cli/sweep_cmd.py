@@ -161,9 +161,11 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
 
     axes = [parse_vary(v) for v in varies]
     count = len(grid(axes))
+    from gaitc.fileio import check_output
+
     for path in (csv_path, plot_path):
-        if path and str(Path(path).parent) and not Path(path).parent.is_dir():
-            raise InputError(f"cannot write {path}: the folder {Path(path).parent} does not exist")
+        if path:
+            check_output(path)
     if plot_path:
         if len(axes) > 2:
             raise InputError(f"--plot draws sweeps over one or two parameters, this one varies {len(axes)}")

@@ -75,14 +75,15 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
         tol = parse_quantity(tolerance, dimension)
         if not tol > 0:
             raise InputError(f"--tolerance must be greater than zero, got {tolerance}")
-    if output:
-        if Path(output).suffix.lower() not in (".yaml", ".yml"):
-            raise InputError(f"-o {output}: a tuned gait file is YAML (.yaml)")
-        if str(Path(output).parent) and not Path(output).parent.is_dir():
-            raise InputError(f"cannot write {output}: the folder {Path(output).parent} does not exist")
+    if output and Path(output).suffix.lower() not in (".yaml", ".yml"):
+        raise InputError(f"-o {output}: a tuned gait file is YAML (.yaml)")
     if friction is not None and not friction >= 0:
         raise InputError(f"--friction must be >= 0, got {friction:g}")
     setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window)
+    if output:
+        from gaitc.fileio import check_output
+
+        check_output(output)
     if friction is not None:
         setup = replace(setup, base={**setup.base, "environment.friction": friction})
     if key in setup.base:

@@ -54,7 +54,7 @@ def _fmt(value: float | None, digits: int = 3) -> str:
 
 def render(result: SimResult) -> None:
     """Print the result as tables (rich on a terminal, tab-separated otherwise)."""
-    from gaitc.cli.output import print_table
+    from gaitc.cli.output import print_table, printable
 
     L = result.body_length
     T = result.duration or 1.0
@@ -90,9 +90,9 @@ def render(result: SimResult) -> None:
         print_table("Self-contact of non-adjacent links", ["links", "first at s", "for s", "deepest mm"], [
             [f"{c.name_a} - {c.name_b}", f"{c.first_time:.2f}", f"{c.duration:.2f}",
              f"{1000 * c.max_depth:.1f}"] for c in result.self_contacts])
-    print(settings_line(result))
+    print(printable(settings_line(result)))
     for warning in result.warnings:
-        print(f"warning: {warning}")
+        print(f"warning: {printable(warning)}")
 
 
 def plot(result: SimResult, path: str) -> None:

@@ -22,6 +22,7 @@ from gaitc import calibration
 from gaitc.errors import InputError, Location
 from gaitc.model import Profile
 from gaitc.targets import Target, register
+from gaitc.targets._text import ascii_printable
 from gaitc.targets._wire import for_target
 from gaitc.trajectory import Trajectory
 
@@ -59,6 +60,19 @@ void loop() {{
   for (uint8_t j = 0; j < GAITC_JOINTS; j++) servos[j].writeMicroseconds(gaitc_pulse(k, j));
 }}
 """
+
+
+def c_comment(text: str) -> str:
+    """``text`` safe as one line inside a C block comment: printable ASCII, no ``*/`` or ``/*``.
+
+    A name holding ``*/`` would end the comment and put its remainder into the code; a line break
+    or other control character is written as ``\\xNN`` (non-ASCII as ``\\uNNNN``) so every name
+    stays on its comment line.
+    """
+    out = ascii_printable(text)
+    while "*/" in out or "/*" in out:
+        out = out.replace("*/", "*\\/").replace("/*", "/\\*")
+    return out
 
 
 def _identifier(text: str) -> str:
@@ -114,7 +128,7 @@ def render(traj: Trajectory, profile: Profile) -> bytes:
         "",
         *sketch("gait.h").splitlines(),
     ]
-    out = ["/*"] + [f" * {line}".rstrip() for line in comment] + [" */"]
+    out = ["/*"] + [f" * {c_comment(line)}".rstrip() for line in comment] + [" */"]
     out += [
         f"#ifndef {guard}",
         f"#define {guard}",

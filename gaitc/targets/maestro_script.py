@@ -26,6 +26,7 @@ from gaitc.model import Profile
 from gaitc.protocols import maestro as proto
 from gaitc.protocols.maestro_script import ScriptError, compiled_size
 from gaitc.targets import Target, register
+from gaitc.targets._text import ascii_printable
 from gaitc.targets._wire import for_target
 from gaitc.targets.maestro import MAX_QUS, maestro_channels, model
 from gaitc.trajectory import Trajectory
@@ -75,8 +76,13 @@ def delays_ms(time: np.ndarray, rate: float) -> list[int]:
     return [int(d) for d in np.diff(np.append(stamps, last))]
 
 
-def _ascii(text: str) -> str:
-    return text.encode("ascii", "replace").decode("ascii")
+def comment_text(text: str) -> str:
+    """``text`` safe inside a ``#`` comment line: printable ASCII only, anything else as an escape.
+
+    A comment ends at the line break, so a name holding one (or any control character) could add
+    commands to the script; every character outside 0x20-0x7e is written as ``\\xNN``/``\\uNNNN``.
+    """
+    return ascii_printable(text)
 
 
 def build(traj: Trajectory, profile: Profile) -> MaestroScript:
@@ -154,7 +160,7 @@ def _header(traj: Trajectory, profile: Profile, size: int, micro: bool, mini: bo
         "the Maestro cannot know where a servo is at power-up: set each channel's startup position",
         "near the first frame; paste into the Script tab, or load with UscCmd --script",
     ]
-    return "".join(f"# {_ascii(r)}\n" for r in rows) + "\n"
+    return "".join(f"# {comment_text(r)}\n" for r in rows) + "\n"
 
 
 def render(traj: Trajectory, profile: Profile) -> bytes:
