@@ -54,6 +54,12 @@ def _is_device(path: str | Path) -> bool:
     return stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
 
 
+def _mapped(exc: OSError, path: str) -> BaseException:
+    """The error to raise for ``exc``: a reader that went away (EPIPE) stays a BrokenPipeError, which
+    ``gaitc.cli.main`` ends quietly with 141 as for stdout; everything else is ``environment_error``."""
+    return exc if exc.errno == errno.EPIPE else environment_error(exc, path)
+
+
 def environment_error(exc: OSError, path: str | Path, action: str = "write") -> GaitcError:
     """``exc`` met on ``path`` as the one-line error a user sees: exit 3 for a device, else 2."""
     reason = exc.strerror or str(exc)
@@ -90,6 +96,8 @@ def _resolve(path: str) -> tuple[str, bool]:
 def check_output(path: str | Path) -> None:
     """Refuse early what ``write_atomic`` would refuse: a missing folder, a folder as the file, an input."""
     text = os.fspath(path)
+    if _own_fd(text) is not None:
+        return
     try:
         real, direct = _resolve(text)
         if direct:
@@ -108,11 +116,48 @@ def check_output(path: str | Path) -> None:
         source = _inputs.get((st.st_dev, st.st_ino))
         if source is not None:
             raise InputError(f"cannot write {text}: it is the input {source}; give another output file")
+    if st is None or stat.S_ISREG(st.st_mode):
+        try:  # the temporary the write will need can be made there (permissions, name length, read-only)
+            _check_name_length(real)
+            fd, tmp = _create_temporary(real)
+            os.close(fd)
+            os.unlink(tmp)
+        except OSError as exc:
+            raise environment_error(exc, text) from None
+
+
+_OWN_FD = re.compile(r"^/(?:dev/fd|proc/self/fd|proc/thread-self/fd|proc/(\d+)/fd)/(\d+)$|^/dev/std(out|err)$")
+
+
+def _own_fd(path: str) -> int | None:
+    """The descriptor ``path`` names in this process (/dev/stdout, /dev/fd/N, /proc/self/fd/N), else None."""
+    m = _OWN_FD.match(os.path.abspath(path))
+    if m is None or (m.group(1) is not None and int(m.group(1)) != os.getpid()):
+        return None
+    return int(m.group(2)) if m.group(2) is not None else (1 if m.group(3) == "out" else 2)
 
 
 def write_atomic(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path``: atomically for a file, directly for a device or FIFO (see module doc)."""
     text = os.fspath(path)
+    try:
+        fd = _own_fd(text)
+        if fd is None:
+            hop, direct = _resolve(text)
+            fd = _own_fd(hop) if direct else None
+    except OSError as exc:
+        raise environment_error(exc, text) from None
+    if fd is not None:  # the open file itself, at its offset and with its O_APPEND (`>> log`)
+        import sys
+
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        try:
+            _write_all(fd, data)
+        except OSError as exc:
+            raise _mapped(exc, text) from None
+        return
     check_output(text)
     try:
         real, direct = _resolve(text)
@@ -122,31 +167,28 @@ def write_atomic(path: str | Path, data: bytes) -> None:
             return
         _replace(real, data, None if st is None else stat.S_IMODE(st.st_mode))
     except OSError as exc:
-        raise environment_error(exc, text) from None
+        raise _mapped(exc, text) from None
 
 
 def _write_direct(path: str, data: bytes) -> None:
     fd = os.open(path, os.O_WRONLY | getattr(os, "O_NOCTTY", 0))
     try:
-        view = memoryview(data)
-        while view:
-            view = view[os.write(fd, view):]
+        _write_all(fd, data)
     finally:
         os.close(fd)
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
 
 
 def _replace(real: str, data: bytes, mode: int | None) -> None:
     """Write a temporary beside ``real``, then rename it over ``real`` (kept ``mode``, else the umask's)."""
     folder = os.path.dirname(real)
     remove_stale(folder)
-    name = os.path.basename(real)
-    while True:
-        tmp = os.path.join(folder, f".{name}.gaitc-{os.getpid()}-{secrets.token_hex(4)}.tmp")
-        try:
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
-            break
-        except FileExistsError:
-            continue
+    fd, tmp = _create_temporary(real)
     try:
         if mode is None:
             umask = os.umask(0)
@@ -161,6 +203,28 @@ def _replace(real: str, data: bytes, mode: int | None) -> None:
     finally:  # every exit path: an error, Ctrl-C, a signal handler's exception
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+
+
+def _check_name_length(real: str) -> None:
+    folder, name = os.path.split(real)
+    try:
+        limit = os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    if len(os.fsencode(name)) > limit:
+        raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG), real)
+
+
+def _create_temporary(real: str) -> tuple[int, str]:
+    """A new, empty temporary beside ``real``: (fd open for writing, its path)."""
+    folder, name = os.path.split(real)
+    while True:
+        # the name's first 100 characters: the temporary's name fits wherever the target's does
+        tmp = os.path.join(folder, f".{name[:100]}.gaitc-{os.getpid()}-{secrets.token_hex(4)}.tmp")
+        try:
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), tmp
+        except FileExistsError:
+            continue
 
 
 def remove_stale(folder: str | Path, now: float | None = None) -> list[str]:
