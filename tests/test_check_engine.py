@@ -235,3 +235,19 @@ def test_a_gait_over_the_limit_in_mujoco_fails(tmp_path) -> None:
     over = [f for f in doc["findings"] if f["code"] == "torque"]
     assert {f["joint"] for f in over} == set(np.flatnonzero(peaks > 0.72).tolist())
     assert all(f["severity"] == "error" for f in over)
+
+
+def test_mujoco_engine_refines_its_step_until_the_servos_are_resolved() -> None:
+    from gaitc.check.engines import mujoco_torques
+    from gaitc.sim.mjcf import SimSettings
+    from gaitc.sim.run import CHATTER, simulate
+
+    traj, prof = compile_gait("sim16-wave", duration=4.0, overrides={"motion.ramp": "0.4s"})
+    env = Environment.from_meta(traj.meta)
+    tq = mujoco_torques(traj, prof, env)  # 1 ms chatters at the force limit (see test_sim_mjcf)
+    assert tq.settings["timestep"] < 0.001
+    fine = simulate(traj, prof, SimSettings(friction=env.friction, timestep=0.00025), toward="forward",
+                    estimate=False)
+    assert fine.chatter <= CHATTER
+    stall = prof.joints[0].servo.stall_torque
+    assert tq.peak_torque == pytest.approx([j.peak_torque for j in fine.joints], rel=0.1, abs=0.03 * stall)

@@ -231,24 +231,22 @@ def test_torque_window_matches_the_estimators() -> None:
     assert effective_window(0.02, 100.0) == pytest.approx(0.02)
 
 
-def test_a_servo_at_its_force_limit_does_not_chatter() -> None:
-    """sim16-wave's 3.4 N m servos reach their limit; with implicitfast at 1 ms the clamped servo
-    lost its implicit damping and flipped between +-stall every step (23 % of the steps). The
-    default integrator resolves it at 1 ms as implicitfast does at 0.25 ms."""
+def test_a_servo_chattering_at_its_force_limit_is_measured_and_named() -> None:
+    """sim16-wave's 3.4 N m servos reach their limit; at 1 ms (implicitfast) a clamped servo loses
+    its implicit damping and flips between +-stall every step. The run says so; at 0.25 ms it
+    does not chatter."""
     from gaitc.compiler import compile_gait
-    from gaitc.sim.mjcf import SimSettings
-    from gaitc.sim.run import simulate
+    from gaitc.sim.run import CHATTER, chatter, simulate
 
     traj, prof = compile_gait("sim16-wave", duration=4.0, overrides={"motion.ramp": "0.4s"})
     stall = np.array([j.servo.stall_torque for j in prof.joints])
-
-    def chatter(settings: SimSettings) -> tuple[float, np.ndarray]:
-        r = simulate(traj, prof, settings, toward="forward", estimate=False)
-        tq = r.torque
-        flips = (np.sign(tq[1:]) * np.sign(tq[:-1]) < 0) & (np.abs(tq[1:]) > 0.9 * stall)
-        return float(flips.mean()), np.array([j.peak_torque for j in r.joints])
-
-    share, peaks = chatter(SimSettings())
-    fine_share, fine_peaks = chatter(SimSettings(integrator="implicitfast", timestep=0.00025))
-    assert share < 1e-3 and fine_share < 1e-3
-    assert peaks == pytest.approx(fine_peaks, rel=0.1, abs=0.05 * stall.max())
+    coarse = simulate(traj, prof, SimSettings(), toward="forward", estimate=False)
+    flips = (np.sign(coarse.torque[1:]) * np.sign(coarse.torque[:-1]) < 0) & (np.abs(coarse.torque[1:]) > 0.9 * stall)
+    assert coarse.chatter == pytest.approx(flips.mean(axis=0).max()) and coarse.chatter > CHATTER
+    assert any("chatter" in w and "--timestep 0.5ms" in w for w in coarse.warnings)
+    fine = simulate(traj, prof, SimSettings(timestep=0.00025), toward="forward", estimate=False)
+    assert fine.chatter <= CHATTER and not any("chatter" in w for w in fine.warnings)
+    steady = np.full((10, 2), 3.4)  # held at the limit: no flips
+    assert chatter(steady, stall[:2]) == 0.0
+    steady[::2, 1] = -3.4  # +-stall every step on one joint
+    assert chatter(steady, stall[:2]) == pytest.approx(1.0)

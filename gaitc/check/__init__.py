@@ -17,6 +17,7 @@ Errors fail the check (``Report.ok`` is False, ``gaitc check`` exits 1); warning
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -82,6 +83,7 @@ def run_checks(
     purpose: Purpose = "file",
     target: Target | str | None = None,
     engine: str = "estimator",
+    progress: Callable[[int, int], None] | None = None,
 ) -> Report:
     """Every check of ``traj`` (angles (T, J) rad) on ``profile`` and floor ``env``.
 
@@ -93,6 +95,7 @@ def run_checks(
              when it is a wire target, else the profile's controller protocol does
     engine:  where the joint torques come from: ``estimator`` (built in) or ``mujoco`` (the same
              trajectory simulated on the same body; the ``sim`` extra), see ``gaitc.check.engines``
+    progress: None or ``tick(done, total)``, called during an engine's long work (MuJoCo)
     """
     from gaitc.kinematics import link_frames
 
@@ -103,7 +106,8 @@ def run_checks(
     collisions, clearance = check_collisions(profile, frames.R, frames.p, traj.time)
     findings += collisions
     findings += check_budget(profile, traj.rate, purpose, target)
-    torques, sources, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine)
+    torques, sources, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine,
+                                               progress=progress)
     findings += dynamic
     required = (np.full(traj.samples, np.nan) if torques.required_friction is None
                 else np.asarray(torques.required_friction, dtype=float))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import TYPE_CHECKING
 
@@ -42,6 +42,8 @@ ESTIMATOR_BAND = 0.25
 SPIKE = 0.1
 #: a peak of which at least this share is gone when the torque is averaged over SPIKE is an impact
 IMPACT_SHARE = 0.2
+#: s, the finest physics step the MuJoCo engine refines to (from SimSettings' 1 ms, halving)
+MIN_TIMESTEP = 0.00025
 #: a joint whose sustained peak is below this share of its stall torque carries no load to speak of
 #: (issue 12's test of a body at rest: every joint below 1 % of stall)
 NO_LOAD = 0.01
@@ -147,7 +149,8 @@ ENGINES: dict[str, Engine] = {}
 
 
 def register(name: str) -> Callable[[Engine], Engine]:
-    """Register an engine ``fn(traj, profile, env, *, friction_model, window, frames) -> JointTorques``."""
+    """Register an engine ``fn(traj, profile, env, *, friction_model, window, frames, progress)
+    -> JointTorques`` (``progress``: None or a ``tick(done, total)`` for long work)."""
     def deco(fn: Engine) -> Engine:
         ENGINES[name] = fn
         return fn
@@ -165,7 +168,8 @@ def get_engine(name: str) -> Engine:
 
 @register("estimator")
 def estimator_torques(traj: Trajectory, profile: Profile, env: Environment, *, friction_model: str = "stick",
-                      window: float = 0.02, frames: Frames | None = None) -> JointTorques:
+                      window: float = 0.02, frames: Frames | None = None,
+                      progress: Callable[[int, int], None] | None = None) -> JointTorques:
     """The built-in estimator's torques (``gaitc.dynamics.estimate``), at the trajectory's samples;
     a peak is an impact where the estimator says its window overlaps a landing's transient."""
     from gaitc.dynamics import estimate
@@ -182,10 +186,15 @@ def estimator_torques(traj: Trajectory, profile: Profile, env: Environment, *, f
 
 @register("mujoco")
 def mujoco_torques(traj: Trajectory, profile: Profile, env: Environment, *, friction_model: str = "stick",
-                   window: float = 0.02, frames: Frames | None = None) -> JointTorques:
+                   window: float = 0.02, frames: Frames | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> JointTorques:
     """The servo torques of the trajectory run in MuJoCo (``gaitc.sim``, default settings) on the
     same body and floor, at every physics step; averaged over the span the estimator averages
     (``max(1, round(window x rate))`` trajectory samples), as ``gaitc simulate`` reports them.
+
+    The physics step starts at 1 ms and is halved (down to MIN_TIMESTEP) while the servos chatter
+    at their force limit (``gaitc.sim.run.CHATTER``); still chattering is an InputError (exit 2)
+    rather than a verdict on torques that are not resolved.
 
     MuJoCo's servos give at most their stall torque: a servo held there for SUSTAIN (0.1 s) or
     more is a ``saturation`` error (the gait asks for more than the servo has), a joint that falls
@@ -199,11 +208,19 @@ def mujoco_torques(traj: Trajectory, profile: Profile, env: Environment, *, fric
 
     require_mujoco("gaitc check --engine mujoco")
     from gaitc.sim.mjcf import SimSettings
-    from gaitc.sim.run import SUSTAIN, TRACKING_TOLERANCE, effective_window, simulate, sustained
+    from gaitc.sim.run import CHATTER, SUSTAIN, TRACKING_TOLERANCE, effective_window, simulate, sustained
 
     settings = SimSettings(friction=env.friction, slope=env.slope, gravity=env.g)
-    # uphill along the initial heading, as the estimator takes it
-    result = simulate(traj, profile, settings, toward="forward", window=window, estimate=False)
+    while True:  # halve the step until the servos are resolved at their force limit (CHATTER)
+        # uphill along the initial heading, as the estimator takes it
+        result = simulate(traj, profile, settings, toward="forward", window=window, estimate=False,
+                          progress=progress)
+        if result.chatter <= CHATTER or settings.timestep <= MIN_TIMESTEP * (1 + 1e-9):
+            break
+        settings = replace(settings, timestep=settings.timestep / 2)
+    if result.chatter > CHATTER:
+        raise InputError(f"MuJoCo's servos still chatter at their force limit with a {1000 * settings.timestep:g} ms "
+                         "step: no trustworthy torques; check with the estimator or gaitc simulate --timestep")
     dt = settings.timestep
     span = effective_window(window, traj.rate)
     torque = np.asarray(result.torque, dtype=float)
@@ -234,7 +251,8 @@ def mujoco_torques(traj: Trajectory, profile: Profile, env: Environment, *, fric
         sustained=sustained(torque, 1.0 / dt, span), power=torque * np.asarray(result.joint_speed, dtype=float),
         energy_per_distance=float(epd), distance=float(result.distance), required_friction=None, band=0.0,
         findings=tuple(findings),
-        settings={"mujoco": result.settings.get("mujoco"), "timestep": dt, "averaged_over": span,
+        settings={"mujoco": result.settings.get("mujoco"), "timestep": dt, "integrator": settings.integrator,
+                  "averaged_over": span,
                   "settle": settings.settle, "kp": result.settings.get("kp"),
                   "notes": [w for w in result.warnings if "settling" in w]},
     )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import click
 
 from gaitc.cli.common import (
@@ -56,9 +58,14 @@ def command(gait: str, profile: str | None, friction: float | None, friction_mod
         from gaitc.targets import get_target
 
         tgt = get_target(target)
-    report = run_checks(traj, prof, env, friction_model=friction_model, window=window,  # type: ignore[arg-type]
-                        purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
-                        engine=engine)
+    from gaitc.cli.simulate_cmd import progress_bar
+
+    # a bar on a terminal while MuJoCo runs (the estimator takes a fraction of a second)
+    with progress_bar(enabled=engine != "estimator" and (sys.stdout.isatty() or (as_json and sys.stderr.isatty())),
+                   stderr=as_json) as tick:
+        report = run_checks(traj, prof, env, friction_model=friction_model, window=window,  # type: ignore[arg-type]
+                            purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
+                            engine=engine, progress=tick)
     if as_json:
         click.echo(report.to_json())
     else:

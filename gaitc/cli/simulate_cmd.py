@@ -60,7 +60,7 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
 @click.option("--timestep", type=Quantity("time"), default="1ms", show_default=True,
               help="Physics time step.")
 @click.option("--integrator", type=click.Choice(["implicitfast", "implicit", "Euler", "RK4"]),
-              default="implicit", show_default=True)
+              default="implicitfast", show_default=True)
 @click.option("--solver", type=click.Choice(["Newton", "CG", "PGS"]), default="Newton", show_default=True)
 @click.option("--iterations", type=int, default=100, show_default=True, help="Constraint solver iterations.")
 @click.option("--cone", type=click.Choice(["elliptic", "pyramidal"]), default="elliptic", show_default=True,
@@ -144,7 +144,7 @@ def _simulate(traj, prof, settings, bars, toward, export, export_only, limits, e
     from gaitc.sim import report
     from gaitc.sim.run import prepare, run
 
-    with _progress(enabled=sys.stdout.isatty() or (as_json and sys.stderr.isatty()), stderr=as_json) as tick:
+    with progress_bar(enabled=sys.stdout.isatty() or (as_json and sys.stderr.isatty()), stderr=as_json) as tick:
         prep = prepare(traj, prof, settings, bars=bars, toward=toward, progress=tick)
         if export:
             write_atomic(export, prep.mjcf.encode())
@@ -165,7 +165,7 @@ def _simulate(traj, prof, settings, bars, toward, export, export_only, limits, e
             print(f"wrote the figure to {plot}")
 
 
-class _progress:
+class progress_bar:
     """A rich progress bar on a terminal (nothing otherwise); yields a ``tick(done, total)``."""
 
     def __init__(self, enabled: bool, stderr: bool) -> None:

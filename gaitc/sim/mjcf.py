@@ -61,10 +61,7 @@ class SimSettings:
     """
 
     timestep: float = 0.001
-    # implicit, not implicitfast: with implicitfast at 1 ms a servo at its force limit loses its
-    # implicit damping and chatters between +-stall every step (sim16-wave: 23 % of the steps, peaks
-    # twice the converged ones); implicit at 1 ms matches implicitfast at 0.25 ms
-    integrator: str = "implicit"
+    integrator: str = "implicitfast"
     solver: str = "Newton"
     iterations: int = 100
     tolerance: float = 1e-8

@@ -51,6 +51,11 @@ CLEARANCE = 1e-3  # m above the floor when the body is first placed
 TRACKING_TOLERANCE = math.radians(10.0)
 SUSTAIN = 0.1  # s: a saturation or tracking loss shorter than this is a spike, not a finding
 WINDOW = 0.02  # s: torque averaging window for the sustained peak (the estimator's default)
+#: a servo whose torque flips between +-(90 % of) its stall torque from one step to the next on more
+#: than this share of the steps is not resolved by the time step: at its force limit it loses the
+#: implicit damping and chatters (sim16-wave at 1 ms: 23-41 % of the steps, peaks twice the
+#: converged ones; at 0.5 ms none, within 1 % of 0.25 ms)
+CHATTER = 0.01
 
 Progress = Callable[[int, int], None]
 
@@ -125,6 +130,7 @@ class SimResult:
     settings: dict
     frame: dict
     warnings: list[str] = field(default_factory=list)
+    chatter: float = 0.0  # the largest share of steps a joint's servo flipped between +-stall (CHATTER)
     # time series (not in the JSON summary)
     time: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # (S,) s trajectory time
     torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)  # (S, J) N m
@@ -158,6 +164,7 @@ class SimResult:
             "self_contacts": [asdict(c) for c in self.self_contacts],
             "floor_contact": self.floor_contact,
             "mean_links_touching": self.mean_links_touching,
+            "chatter": self.chatter,
             "warnings": self.warnings,
             "frame": self.frame,
             "settings": self.settings,
@@ -454,6 +461,16 @@ def _joint_outcomes(profile: Profile, rec: _Recorder, ref: np.ndarray, dt: float
     return out
 
 
+def chatter(torque: np.ndarray, stall: np.ndarray) -> float:
+    """The largest share, over joints, of the steps at which a servo's torque (S, J) N m changes
+    sign while above 90 % of its ``stall`` (J,) N m: a step too coarse for the servo (CHATTER)."""
+    torque = np.asarray(torque, dtype=float)
+    if torque.shape[0] < 2:
+        return 0.0
+    flips = (np.sign(torque[1:]) * np.sign(torque[:-1]) < 0) & (np.abs(torque[1:]) > 0.9 * stall)
+    return float(flips.mean(axis=0).max()) if flips.size else 0.0
+
+
 def _bar_outcomes(bars: tuple[PlacedBar, ...], rec: _Recorder, dt: float) -> list[BarOutcome]:
     out = []
     links = rec.links[: rec.rows, :, :2]
@@ -685,6 +702,11 @@ def run(prep: Prepared, *, window: float = WINDOW, tracking_tolerance: float = T
         if j.lost_tracking:
             warnings.append(f"joint {j.name} lost tracking at {j.lost_tracking_time:.2f} s (error up to "
                             f"{math.degrees(j.max_tracking_error):.1f} deg)")
+    shaking = chatter(rec.torque, np.array([j.servo.stall_torque for j in profile.joints], dtype=float))
+    if shaking > CHATTER:
+        warnings.append(f"servos chatter between +-stall torque on {100 * shaking:.0f} % of the steps: the "
+                        f"{1000 * dt:g} ms time step does not resolve them at their force limit, so the torques "
+                        f"and the motion are not to be trusted (try --timestep {500 * dt:g}ms)")
     if contacts:
         worst = max(contacts, key=lambda c: c.duration)
         warnings.append(f"self-contact of non-adjacent links: {len(contacts)} pairs, e.g. {worst.name_a} and "
@@ -707,7 +729,7 @@ def run(prep: Prepared, *, window: float = WINDOW, tracking_tolerance: float = T
         bars=_bar_outcomes(prep.scene.bars, rec, dt), self_contacts=contacts,
         floor_contact=[float(v) for v in rec.floor / max(steps, 1)],
         mean_links_touching=rec.touching / max(steps, 1), settings=info,
-        frame=prep.frame | {"heading0": heading0}, warnings=warnings,
+        frame=prep.frame | {"heading0": heading0}, warnings=warnings, chatter=shaking,
         time=prep.time, torque=rec.torque, angles=rec.q, joint_speed=rec.qd, reference=prep.reference,
         path_time=rec.path_step[: rec.rows] * dt, path=rec.path[: rec.rows] - origin,
         links_path=rec.links[: rec.rows] - origin, mjcf=model.xml,
