@@ -6,6 +6,7 @@ editable install) they are the top-level ``gaits/`` and ``profiles/`` folders.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from gaitc.errors import InputError, did_you_mean
@@ -25,15 +26,29 @@ def names(kind: str) -> list[str]:
     return sorted(p.stem for p in folder(kind).glob("*.yaml"))
 
 
+def exists(path: Path) -> bool:
+    """Whether anything stands at ``path``; a name the system cannot look up (a NUL byte, too long) is
+    an ``InputError`` naming it."""
+    try:
+        os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return False
+    except ValueError:
+        raise InputError(f"the file name {str(path)[:60]!r} contains a NUL character") from None
+    except OSError as exc:
+        raise InputError(f"cannot look up {str(path)[:60]!r}: {exc.strerror or exc}") from None
+    return True
+
+
 def resolve(spec: str, kind: str) -> Path:
     """A path for ``spec``: an existing file, or the built-in of that name."""
     path = Path(spec)
-    if path.suffix in (".yaml", ".yml", ".json", ".csv") or path.exists() or "/" in spec:
-        if not path.exists():
+    if path.suffix in (".yaml", ".yml", ".json", ".csv") or exists(path) or "/" in spec:
+        if not exists(path):
             raise InputError(f"no such file: {spec}")
         return path
     candidate = folder(kind) / f"{spec}.yaml"
-    if candidate.exists():
+    if exists(candidate):
         return candidate
     what = "gait" if kind == "gaits" else "profile"
     raise InputError(

@@ -22,7 +22,6 @@ Gait file schema (DESIGN section 3)::
 from __future__ import annotations
 
 import copy
-import hashlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,10 +32,15 @@ from gaitc.kinds import KINDS
 from gaitc.model import Profile
 from gaitc.motion import Motion
 from gaitc.reader import Reader
-from gaitc.source import Mapping, load_yaml_file
+from gaitc.source import Mapping, read_yaml
 
-MAX_SAMPLES = 10_000_000
-MAX_VALUES = 200_000_000  # samples x joints
+MAX_SAMPLES = 2_000_000  # samples in one trajectory (11 h at 50 Hz)
+MAX_CHECK_BYTES = 4 * 2**30  # memory the check of one trajectory may take
+# Peak memory of `gaitc check` per sample, measured (RSS against duration, docs/limits.md): a planar
+# body (pitch joints only) about 0.8 kB per link, a spatial one about 30 B per link^3 (9 links: 19 kB,
+# 17: 134 kB, 33: 735 kB)
+_PLANAR_BYTES_PER_LINK = 800
+_SPATIAL_BYTES_PER_LINK3 = 30
 DEFAULT_PROFILE = "chen2007-spatial"
 DEFAULT_BLEND = 1.0
 
@@ -94,10 +98,10 @@ class GaitFile:
 def load_gait(spec: str | Path) -> GaitFile:
     """The gait named ``spec`` (built-in) or stored at path ``spec``."""
     path = builtin.resolve(str(spec), "gaits")
-    doc = load_yaml_file(path)
+    doc, digest = read_yaml(path)
     if not isinstance(doc, Mapping):
         raise InputError("a gait file must be a mapping of keys", Location(str(path)))
-    return GaitFile(doc, path, hashlib.sha256(path.read_bytes()).hexdigest()[:12])
+    return GaitFile(doc, path, digest[:12])
 
 
 def apply_overrides(doc: Mapping, overrides: dict[str, object]) -> Mapping:
@@ -181,14 +185,31 @@ def resolve(
     top.raise_errors()
     total = sum(s.motion.duration for s in segments) + blend * max(len(segments) - 1, 0)
     samples = int(round(total * final_rate)) + 1
-    if samples > MAX_SAMPLES or samples * len(profile.joints) > MAX_VALUES:
-        raise InputError(
-            f"{total:g} s at {final_rate:g} Hz is {samples:,} samples x {len(profile.joints)} joints; "
-            f"the limit is {MAX_SAMPLES:,} samples and {MAX_VALUES:,} values: lower the rate or the duration",
-            doc.where("rate") if "rate" in doc else doc.location,
-        )
+    refuse_oversize(samples, profile, doc.where("rate") if "rate" in doc else doc.location,
+                    f"{total:g} s at {final_rate:g} Hz")
     return Plan(name, description, tuple(segments), final_rate, blend, env, counter, str(gait.path), gait.digest,
                 is_sequence)
+
+
+def check_bytes(samples: int, profile: Profile) -> float:
+    """The memory (bytes) checking ``samples`` samples on ``profile`` takes, from the measured model above."""
+    links = len(profile.links)
+    if all(j.axis == "pitch" for j in profile.joints):
+        return float(samples) * _PLANAR_BYTES_PER_LINK * links
+    return float(samples) * _SPATIAL_BYTES_PER_LINK3 * links**3
+
+
+def refuse_oversize(samples: int, profile: Profile, where: Location | None, what: str) -> None:
+    """An ``InputError`` at ``where`` when a trajectory of ``samples`` samples (``what``: how it came to
+    be that long) exceeds ``MAX_SAMPLES`` or would need more than ``MAX_CHECK_BYTES`` to check."""
+    need = check_bytes(samples, profile)
+    if samples > MAX_SAMPLES or need > MAX_CHECK_BYTES:
+        raise InputError(
+            f"{what} is {samples:,} samples; checking them on profile {profile.name!r} ({len(profile.links)} "
+            f"links) would take about {need / 2**30:.3g} GiB of memory. The limits are {MAX_SAMPLES:,} samples "
+            f"and {MAX_CHECK_BYTES / 2**30:g} GiB: lower the rate or the duration",
+            where,
+        )
 
 
 def _environment(top: Reader) -> dict:

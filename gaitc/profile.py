@@ -25,7 +25,6 @@ A scalar ``inertia`` sets the two bending moments (Iyy = Izz); Ixx then comes fr
 
 from __future__ import annotations
 
-import hashlib
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -34,9 +33,12 @@ from gaitc import builtin
 from gaitc.errors import InputError, Location, did_you_mean
 from gaitc.model import Controller, Joint, Link, Profile, Servo, Ticks
 from gaitc.reader import Reader
-from gaitc.source import Mapping, Sequence, load_yaml_file
+from gaitc.source import Mapping, Sequence, read_yaml
 
-MAX_LINKS = 10_000
+MAX_LINKS = 255  # channels and bus IDs 0-253 wire at most 254 joints
+MAX_TICKS_PER_TURN = 2.0**24  # bus-servo resolutions are 1024..4096 (a 24-bit encoder at most)
+MIN_TICKS_PER_TURN = 16.0
+MIN_RATE = 1.0  # Hz, the slowest controller frame rate a profile may give
 _LINK_KEYS = ("name", "length", "mass", "size", "inertia")
 #: rad, a hobby servo's yield at stall when the profile does not say (docs/dynamics.md, servo stiffness)
 DEFAULT_STALL_DEFLECTION = math.radians(3.0)
@@ -50,12 +52,11 @@ _MAESTRO_MODELS = ("micro6", "mini12", "mini18", "mini24")
 def load_profile(spec: str | Path) -> Profile:
     """The profile named ``spec`` (built-in) or stored at path ``spec``."""
     path = builtin.resolve(str(spec), "profiles")
-    doc = load_yaml_file(path)
+    doc, digest = read_yaml(path)
     if not isinstance(doc, Mapping):
         raise InputError("a profile file must be a mapping of keys", Location(str(path)))
     profile = parse_profile(doc)
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:12]
-    return replace(profile, source=str(path), digest=digest)
+    return replace(profile, source=str(path), digest=digest[:12])
 
 
 def parse_profile(doc: Mapping) -> Profile:
@@ -74,6 +75,8 @@ def parse_profile(doc: Mapping) -> Profile:
         raise InputError("invalid profile")
     channels = controller.options.pop("_channels")
     joints = tuple(replace(j, channel=c) for j, c in zip(joints, channels, strict=True))
+    _ssc_overlap(top, controller, joints)
+    top.raise_errors()
     return Profile(name, description, tuple(links), joints, controller, notes=notes)
 
 
@@ -174,13 +177,15 @@ def _servo(r: Reader, base: Servo | None) -> Servo | None:
     tr = r.child("ticks", ("centre", "per_turn", "min", "max"))
     if tr is not None:
         centre = tr.integer("centre", required=True, minimum=0, maximum=2**31)
-        per_turn = tr.number("per_turn", positive=True)
+        per_turn = tr.number("per_turn", minimum=MIN_TICKS_PER_TURN, maximum=MAX_TICKS_PER_TURN)
         lo = tr.integer("min", 0, minimum=-(2**31), maximum=2**31)
         hi = tr.integer("max", required=True, minimum=-(2**31), maximum=2**31)
         if per_turn is None:
             tr.error("missing required key 'per_turn' (ticks per full turn, e.g. 4096)")
         elif None not in (centre, lo, hi):
-            if not lo <= centre <= hi:  # type: ignore[operator]
+            if not lo < hi:  # type: ignore[operator]
+                tr.error(f"min ({lo}) must be below max ({hi})", "max")
+            elif not lo <= centre <= hi:  # type: ignore[operator]
                 tr.error(f"centre {centre} must lie within [min, max] = [{lo}, {hi}]", "centre")
             else:
                 ticks = Ticks(centre, per_turn, lo, hi)  # type: ignore[arg-type]
@@ -277,7 +282,7 @@ def _controller(top: Reader, n: int) -> Controller | None:
             r.error(f"unknown protocol {protocol!r}{did_you_mean(protocol, wire)}; wire protocols: "
                     f"{', '.join(wire)}", "protocol")
     baud = r.integer("baud", required=True, minimum=300, maximum=20_000_000) or 9600
-    rate = r.quantity("rate", "frequency", required=True, positive=True, maximum=10_000.0) or 30.0
+    rate = r.quantity("rate", "frequency", required=True, minimum=MIN_RATE, maximum=10_000.0) or 30.0
     model = r.string("model", None, choices=_MAESTRO_MODELS) if r.has("model") else None
     device = r.integer("device", 12, minimum=0, maximum=127)
     crc = r.boolean("crc", False)
@@ -296,7 +301,35 @@ def _controller(top: Reader, n: int) -> Controller | None:
         raw = r.mapping["options"]
         if isinstance(raw, Mapping):
             options = dict(raw)
+            _ssc_pulse(Reader(raw, None, r.errors))
         else:
             r.error("expected a mapping of target settings", "options")
     options["_channels"] = channels
     return Controller(protocol, baud, rate, model, device, crc, end, torque_after, options)
+
+
+def _ssc_pulse(options: Reader) -> None:
+    """``controller.options.ssc_pulse: [P0, P254]``: pulse widths at Mini SSC positions 0 and 254, in
+    the same bounds as ``servo.pulse`` and increasing (a zero or inverted span would divide by zero or
+    turn every servo around)."""
+    pulses = options.quantity_list("ssc_pulse", "pulse", 2, minimum=50.0, maximum=5000.0)
+    if pulses is not None and not pulses[0] < pulses[1]:
+        options.error(f"ssc_pulse must be [pulse at position 0, pulse at position 254] with the first below the "
+                      f"second, got {list(options.mapping['ssc_pulse'])}", "ssc_pulse")
+
+
+def _ssc_overlap(top: Reader, controller: Controller, joints: tuple[Joint, ...]) -> None:
+    """Every R/C servo's pulse range must meet the span ``ssc_pulse`` gives positions 0..254."""
+    raw = controller.options.get("ssc_pulse")
+    if raw is None:
+        return
+    from gaitc.units import parse_quantity
+
+    p0, p254 = (parse_quantity(v, "pulse") for v in raw)
+    outside = [j.name for j in joints if j.servo.pulse is not None
+               and (max(j.servo.pulse) <= p0 or min(j.servo.pulse) >= p254)]
+    if outside:
+        options = top.mapping["controller"]["options"]
+        top.error(f"ssc_pulse [{p0:g} us, {p254:g} us] does not meet the pulse range of joint(s) "
+                  f"{', '.join(outside[:4])}: no Mini SSC position could drive them",
+                  where=options.where("ssc_pulse"))

@@ -6,18 +6,18 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from gaitc.errors import InputError, Location
-from gaitc.fileio import note_input
 from gaitc.model import Profile
+from gaitc.plan import refuse_oversize
+from gaitc.source import decode_text, parse_json, read_bounded
 from gaitc.trajectory import JointInfo, Provenance, Trajectory
 
-MAX_BYTES = 500_000_000
+MAX_BYTES = 256_000_000  # about 12 M values: more than the check can take on any profile (plan.MAX_CHECK_BYTES)
 
 
 def is_sequence_file(spec: str) -> bool:
@@ -27,15 +27,7 @@ def is_sequence_file(spec: str) -> bool:
 def load_sequence(path: str | Path, profile: Profile | None = None) -> Trajectory:
     """The trajectory stored in ``path``; joints are checked against ``profile`` when given."""
     path = Path(path)
-    try:
-        if path.stat().st_size > MAX_BYTES:
-            raise InputError(f"the file is larger than {MAX_BYTES:,} bytes", Location(str(path)))
-        data = path.read_bytes()
-        note_input(path)  # no output of this run may replace it
-    except FileNotFoundError:
-        raise InputError("no such file", Location(str(path))) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", Location(str(path))) from None
+    data = read_bounded(path, MAX_BYTES)
     digest = hashlib.sha256(data).hexdigest()[:12]
     if path.suffix.lower() == ".json":
         traj = _from_json(data, str(path), digest)
@@ -43,16 +35,12 @@ def load_sequence(path: str | Path, profile: Profile | None = None) -> Trajector
         traj = _from_csv(data, str(path), digest, profile)
     if profile is not None:
         _match_profile(traj, profile, str(path))
+        refuse_oversize(traj.samples, profile, Location(str(path), key="time"), "the sequence")
     return traj
 
 
 def _from_json(data: bytes, file: str, digest: str) -> Trajectory:
-    try:
-        doc = json.loads(data)
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        line = getattr(exc, "lineno", 0)
-        col = getattr(exc, "colno", 0)
-        raise InputError(f"not valid JSON: {getattr(exc, 'msg', exc)}", Location(file, line, col)) from None
+    doc = parse_json(data, file)
     if not isinstance(doc, dict) or doc.get("format") != "gaitc-trajectory/1":
         raise InputError("expected a JSON object with \"format\": \"gaitc-trajectory/1\"", Location(file, key="format"))
     for key in ("rate", "time", "joints", "angles"):
@@ -85,11 +73,12 @@ def _from_json(data: bytes, file: str, digest: str) -> Trajectory:
 
 
 def _from_csv(data: bytes, file: str, digest: str, profile: Profile | None) -> Trajectory:
+    text = decode_text(data, file)
+    reader = csv.reader(io.StringIO(text))
     try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise InputError("a CSV sequence must be UTF-8 text", Location(file)) from None
-    rows = list(csv.reader(io.StringIO(text)))
+        rows = list(reader)
+    except csv.Error as exc:
+        raise InputError(f"not valid CSV: {exc}", Location(file, reader.line_num, 1)) from None
     if not rows:
         raise InputError("the file is empty", Location(file))
     header = [h.strip() for h in rows[0]]

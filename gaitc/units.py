@@ -6,7 +6,9 @@
     unit     := a name from the table of the quantity's dimension (deg, cm, ms, Hz, N m, kg cm, ...)
 
 A bare number is in SI units (rad, m, s, kg, Hz, N m). Every value returned is SI; pulse widths
-are returned in microseconds, the unit servo datasheets use.
+are returned in microseconds, the unit servo datasheets use. Every value is finite and at most
+``MAX_MAGNITUDE`` in size (as is every number the grammar reads), and the text of a quantity is at
+most ``MAX_TEXT`` characters, so no input can make the grammar yield NaN or inf or run long.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ import re
 from gaitc.errors import InputError, Location, did_you_mean
 
 _KGF = 9.80665
+MAX_MAGNITUDE = 1e15  # the largest number read or returned (gaitc.source.MAX_NUMBER for plain numbers)
+MAX_TEXT = 64  # characters in one quantity ("-2.5e-3 kg cm^2" is 15)
 
 # dimension -> unit spelling -> factor to SI
 UNITS: dict[str, dict[str, float]] = {
@@ -61,23 +65,25 @@ def parse_quantity(value: object, dimension: str, where: Location | None = None)
     if isinstance(value, bool) or value is None:
         raise InputError(f"expected {_a(dimension)}, got {value!r}", where)
     if isinstance(value, (int, float)):
-        number = float(value)
+        number = _finite(value, value, where)
         if dimension == "pulse":
-            raise InputError(f"a pulse width needs a unit, e.g. '{value:g} us'", where)
-        return _finite(number, value, where)
+            raise InputError(f"a pulse width needs a unit, e.g. '{number:g} us'", where)
+        return number
     if not isinstance(value, str):
         raise InputError(f"expected {_a(dimension)}, got {type(value).__name__}", where)
     text = value.strip()
+    if len(text) > MAX_TEXT:
+        raise InputError(f"expected {_a(dimension)}, got {len(text)} characters of text {text[:20]!r}...", where)
     if dimension == "angle" and "pi" in text:
         match = _PI.match(text)
         if not match:
             raise InputError(f"cannot read {value!r} as a fraction of pi (write e.g. pi/6 or 2pi/3)", where)
-        mul = float(match["mul"]) if match["mul"] else 1.0
-        div = float(match["div"]) if match["div"] else 1.0
+        mul = _finite(float(match["mul"]), value, where) if match["mul"] else 1.0
+        div = _finite(float(match["div"]), value, where) if match["div"] else 1.0
         if div == 0:
             raise InputError(f"{value!r} divides by zero", where)
         sign = -1.0 if match["sign"] == "-" else 1.0
-        return sign * mul * math.pi / div
+        return _finite(sign * mul * math.pi / div, value, where)
     match = _QUANTITY.match(text)
     if not match:
         raise InputError(f"cannot read {value!r} as {_a(dimension)}", where)
@@ -93,18 +99,26 @@ def parse_quantity(value: object, dimension: str, where: Location | None = None)
         compact = unit.replace(" ", "")
         for spelling, factor in table.items():
             if spelling.replace(" ", "") == compact:
-                return number * factor
+                return _finite(number * factor, value, where)
         raise InputError(
             f"unknown unit {unit!r} for {_a(dimension)}{did_you_mean(unit, table)}; "
             f"use one of: {', '.join(table)}",
             where,
         )
-    return number * table[unit]
+    return _finite(number * table[unit], value, where)
 
 
 def _finite(number: float, raw: object, where: Location | None) -> float:
+    """``number`` as a float if it is finite and at most MAX_MAGNITUDE in size (an ``int`` of any size)."""
+    try:
+        number = float(number)
+    except OverflowError:  # an int beyond any float: too large, not NaN
+        number = 2 * MAX_MAGNITUDE
+    shown = repr(raw) if len(repr(raw)) <= 40 else f"{repr(raw)[:24]}... ({len(repr(raw))} characters)"
     if not math.isfinite(number):
-        raise InputError(f"{raw!r} is not a finite number", where)
+        raise InputError(f"{shown} is not a finite number", where)
+    if abs(number) > MAX_MAGNITUDE:
+        raise InputError(f"{shown} is too large (at most {MAX_MAGNITUDE:g} in magnitude)", where)
     return number
 
 

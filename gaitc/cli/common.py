@@ -89,18 +89,16 @@ def load_input(
 
 
 def _load_sequence(spec: str, profile_spec: str | None, rate: float | None):
-    import json
-    from pathlib import Path
-
     from gaitc import builtin
     from gaitc.plan import DEFAULT_PROFILE
     from gaitc.profile import load_profile
-    from gaitc.sequence_io import load_sequence
+    from gaitc.sequence_io import MAX_BYTES, load_sequence
+    from gaitc.source import parse_json, read_bounded
 
     if profile_spec is None and spec.lower().endswith(".json"):
         try:
-            named = json.loads(Path(spec).read_text()).get("profile", {}).get("name")
-        except (OSError, ValueError, AttributeError):
+            named = parse_json(read_bounded(spec, MAX_BYTES), spec).get("profile", {}).get("name")
+        except (InputError, AttributeError):
             named = None
         if named in builtin.names("profiles"):
             profile_spec = named
