@@ -183,7 +183,9 @@ class Reader:
             self.error(f"must be greater than zero, got {value!r}", key)
             return default
         if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-            self.error(f"must be between {minimum:g} and {maximum:g}, got {value!r}", key)
+            bounds = (f"between {minimum:g} and {maximum:g}" if minimum is not None and maximum is not None
+                      else f"at least {minimum:g}" if minimum is not None else f"at most {maximum:g}")
+            self.error(f"must be {bounds}, got {value!r}", key)
             return default
         return float(value)
 

@@ -26,8 +26,8 @@ import yaml
 from gaitc.errors import InputError, Location
 from gaitc.fileio import note_input
 
-MAX_FILE_BYTES = 1_000_000  # a gait or profile file
-MAX_NODES = 200_000  # values in one document, aliases expanded
+MAX_FILE_BYTES = 256_000  # a gait or profile file (the built-in ones are 1-3 kB; PyYAML reads ~50 kB/s at worst)
+MAX_NODES = 100_000  # values in one document, aliases expanded (a 255-link profile has about 5,000)
 MAX_DEPTH = 64  # nesting of mappings and lists (the schemas need 5)
 MAX_NUMBER = 1e15  # largest magnitude of a number in a file (exact as a float, far beyond any gait value)
 
@@ -211,11 +211,10 @@ def _join(path: str, key: object) -> str:
     return f"{path}.{key}" if path else str(key)
 
 
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe composer, bounded: nesting at most ``MAX_DEPTH``, no alias inside its own anchor."""
+class _Bounded:
+    """PyYAML's composer, bounded: nesting at most ``MAX_DEPTH``, no alias inside its own anchor."""
 
-    def __init__(self, text: str, file: str) -> None:
-        super().__init__(text)
+    def _bound(self, file: str) -> None:
         self.file = file
         self.depth = 0
         self.open_anchors: set[str] = set()
@@ -240,23 +239,87 @@ class _Loader(yaml.SafeLoader):
             self.open_anchors.discard(anchor)
 
 
+class _PyLoader(_Bounded, yaml.SafeLoader):
+    def __init__(self, text: str, file: str) -> None:
+        yaml.SafeLoader.__init__(self, text)
+        self._bound(file)
+
+
+try:
+    from yaml import cyaml as _yaml_c
+except ImportError:  # pragma: no cover
+    _yaml_c = None
+
+if _yaml_c is not None:
+    class _CLoader(_Bounded, yaml.composer.Composer, _yaml_c.CParser, yaml.resolver.Resolver):
+        """libyaml's scanner and parser (iterative, 20x faster) under the same bounded Python composer."""
+
+        def __init__(self, text: str, file: str) -> None:
+            _yaml_c.CParser.__init__(self, text)
+            yaml.composer.Composer.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+            self._bound(file)
+
+    _Loader: type = _CLoader
+else:  # pragma: no cover - PyYAML built without libyaml
+    _Loader = _PyLoader
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [part for pair in node.value for part in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
+def _key_of(parent: yaml.Node, index: int, path: str) -> str:
+    if isinstance(parent, yaml.MappingNode):
+        key = parent.value[index // 2][0]
+        return _join(path, key.value if isinstance(key, yaml.ScalarNode) else "?")
+    return _join(path, index)
+
+
+def _bound_expansion(root: yaml.Node, file: str) -> None:
+    """Refuse a document whose aliases expand it beyond ``MAX_NODES`` values or ``MAX_DEPTH`` levels,
+    before anything is built: sizes and depths of the node graph, each node measured once."""
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, ready = stack.pop()
+        if id(node) in size:
+            continue
+        children = _children(node)
+        if not ready:
+            stack.append((node, True))
+            stack.extend((child, False) for child in children if id(child) not in size)
+            continue
+        size[id(node)] = min(1 + sum(size[id(c)] for c in children), MAX_NODES + 1)
+        depth[id(node)] = min(1 + max((depth[id(c)] for c in children), default=0), MAX_DEPTH + 1)
+    for measure, limit, what in ((size, MAX_NODES, f"more than {MAX_NODES:,} values (an alias bomb?)"),
+                                 (depth, MAX_DEPTH, f"nested more than {MAX_DEPTH} levels deep")):
+        if measure[id(root)] <= limit:
+            continue
+        node, path, level = root, "", 1
+        while True:  # down to the innermost value that is still over the limit: where the aliases pile up
+            children = _children(node)
+            over = [i for i, c in enumerate(children) if measure[id(c)] > (limit if measure is size else limit - level)]
+            if not over or (measure is depth and level > limit):
+                break
+            node, path, level = children[over[0]], _key_of(node, over[0], path), level + 1
+        raise InputError(f"once its aliases are expanded, the document is {what}", _loc(file, node, path))
+
+
 class _Builder:
     def __init__(self, file: str) -> None:
         self.file = file
-        self.count = 0
         self._constructor = yaml.SafeLoader.__new__(yaml.SafeLoader)
         yaml.constructor.SafeConstructor.__init__(self._constructor)
 
-    def build(self, node: yaml.Node, path: str, depth: int = 1) -> object:
-        self.count += 1
-        if self.count > MAX_NODES:
-            raise InputError(f"the document has more than {MAX_NODES:,} values once its aliases are expanded "
-                             "(an alias bomb?)", _loc(self.file, node, path))
-        if depth > MAX_DEPTH:
-            raise InputError(f"nested more than {MAX_DEPTH} levels deep once its aliases are expanded",
-                             _loc(self.file, node, path))
+    def build(self, node: yaml.Node, path: str) -> object:
         if isinstance(node, yaml.MappingNode):
-            return self._mapping(node, path, depth)
+            return self._mapping(node, path)
         if isinstance(node, yaml.SequenceNode):
             if node.tag != _YAML + "seq":
                 self._refuse_tag(node, path)
@@ -265,7 +328,7 @@ class _Builder:
             out.locations = []
             for i, item in enumerate(node.value):
                 out.locations.append(_loc(self.file, item, _join(path, i)))
-                out.append(self.build(item, _join(path, i), depth + 1))
+                out.append(self.build(item, _join(path, i)))
             return out
         return self._scalar(node, path)
 
@@ -291,7 +354,7 @@ class _Builder:
             raise InputError(f"the number {shown} is too large (at most {MAX_NUMBER:g} in magnitude)", where)
         return value
 
-    def _mapping(self, node: yaml.MappingNode, path: str, depth: int) -> Mapping:
+    def _mapping(self, node: yaml.MappingNode, path: str) -> Mapping:
         if node.tag != _YAML + "map":
             self._refuse_tag(node, path)
         out = Mapping()
@@ -314,19 +377,37 @@ class _Builder:
                     _loc(self.file, key_node, sub),
                 )
             out.locations[key] = _loc(self.file, value_node, sub)
-            out[key] = self.build(value_node, sub, depth + 1)
+            out[key] = self.build(value_node, sub)
         for merge in merges:  # `<<: *base` or `<<: [*a, *b]`: keys written here win, then earlier sources
             sources = merge.value if isinstance(merge, yaml.SequenceNode) else [merge]
             for source in sources:
                 if not isinstance(source, yaml.MappingNode):
                     raise InputError("`<<` merges a mapping (or a list of mappings) into this one",
                                      _loc(self.file, source, _join(path, "<<")))
-                built = self.build(source, path, depth)
+                built = self.build(source, path)
                 for key, value in built.items():
                     if key not in out:
                         out[key] = value
                         out.locations[key] = built.where(key)
         return out
+
+
+_FLOW = re.compile(r"""[\[\]{}]|"(?:\\.|[^"\\\n])*"|'(?:''|[^'\n])*'|(?:^|(?<=\s))#[^\n]*""", re.M)
+
+
+def _flow_depth(text: str, file: str) -> None:
+    """Refuse flow brackets nested deeper than ``MAX_DEPTH`` before PyYAML's scanner looks ahead
+    through them (a cost that grows with the depth)."""
+    depth = 0
+    for token in _FLOW.finditer(text):
+        char = token[0][0]
+        if char in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                line, col = line_column(text, token.start())
+                raise InputError(f"nested more than {MAX_DEPTH} levels deep", Location(file, line, col))
+        elif char in "]}":
+            depth = max(depth - 1, 0)
 
 
 def load_yaml_text(text: str, file: str) -> object:
@@ -337,6 +418,7 @@ def load_yaml_text(text: str, file: str) -> object:
     if nul >= 0:
         line, col = line_column(text, nul)
         raise InputError("a NUL character: is this a binary file?", Location(file, line, col))
+    _flow_depth(text, file)
     try:
         loader = _Loader(text, file)
         try:
@@ -349,12 +431,17 @@ def load_yaml_text(text: str, file: str) -> object:
         raise InputError(f"not valid YAML: {exc.problem or exc.context}", where) from None
     except yaml.reader.ReaderError as exc:
         line, col = line_column(text, exc.position)
-        raise InputError(f"not valid YAML: the character {exc.character!r} is not allowed (is this a binary "
-                         "file?)", Location(file, line, col)) from None
+        char = exc.character if isinstance(exc.character, int) else ord(str(exc.character)[:1] or "\0")
+        raise InputError(f"not valid YAML: the character U+{char:04X} is not allowed (is this a binary file?)",
+                         Location(file, line, col)) from None
+    except UnicodeEncodeError as exc:  # a lone surrogate in text that did not come from a file
+        line, col = line_column(text, exc.start)
+        raise InputError("not valid text: a lone surrogate character", Location(file, line, col)) from None
     except yaml.YAMLError as exc:
         raise InputError(f"not valid YAML: {exc}", Location(file)) from None
     if node is None:
         raise InputError("the file is empty", Location(file))
+    _bound_expansion(node, file)
     return _Builder(file).build(node, "")
 
 

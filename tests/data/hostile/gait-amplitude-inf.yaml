@@ -1,0 +1,5 @@
+gait: hostile-speed
+kind: traveling-wave
+amplitude: .inf
+waves: 1
+motion: {speed: 5 cm/s, duration: 2 s, accel: 0.1 m/s^2}

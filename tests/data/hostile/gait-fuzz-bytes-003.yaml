@@ -1,0 +1,10 @@
+gait: hostile
+description: a valid gait; each corpus file breaks one thingþkind: lateral-rolling
+amplitude: {pitch: 20deg, yaw: 20deg}
+waves: 1
+phase: 90degþn: {pitch: 4, yaw: 4}
+offset: 0deg
+direction: forward
+rate: 30 Hz
+motion:À{frequency: 0.3 Hz, duration: 2 s, ramp: 0.5 s}
+environment: {friction: 0.3, slope: 0deg}
