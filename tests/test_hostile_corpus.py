@@ -28,7 +28,7 @@ def _commands(role: str, path: str, out: str) -> list[list[str]]:
 
 
 def _refused(args: list[str], path: str, line: bool) -> str:
-    code, out, err = run_cli(args)
+    code, _, err = run_cli(args)
     name = re.escape(path)
     assert code == 2, (args, code, err[-400:])
     assert "Traceback" not in err and "internal error" not in err, err[-400:]
