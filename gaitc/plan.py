@@ -36,7 +36,7 @@ from gaitc.source import Mapping, read_yaml
 
 MAX_SAMPLES = 2_000_000  # samples in one trajectory (11 h at 50 Hz)
 MAX_CHECK_BYTES = 4 * 2**30  # memory the check of one trajectory may take
-# Peak memory of `gaitc check` per sample, measured (RSS against duration, docs/limits.md): a planar
+# Peak memory of `gaitc check` per sample, measured (benchmarks/check_memory.py): a planar
 # body (pitch joints only) about 0.8 kB per link, a spatial one about 30 B per link^3 (9 links: 19 kB,
 # 17: 134 kB, 33: 735 kB)
 _PLANAR_BYTES_PER_LINK = 800
