@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from gaitc.errors import InputError, did_you_mean
+from gaitc.errors import InputError, Location, did_you_mean
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -27,16 +27,18 @@ def names(kind: str) -> list[str]:
 
 
 def exists(path: Path) -> bool:
-    """Whether anything stands at ``path``; a name the system cannot look up (a NUL byte, too long) is
-    an ``InputError`` naming it."""
+    """Whether anything stands at ``path``; a name the system cannot look up (a NUL byte, too long, a
+    symlink loop) is an ``InputError`` naming it."""
+    shown = repr(str(path))[1:-1]
+    where = Location(shown if len(shown) <= 200 else f"{shown[:60]}...({len(shown)} characters)")
     try:
         os.stat(path)
     except (FileNotFoundError, NotADirectoryError):
         return False
     except ValueError:
-        raise InputError(f"the file name {str(path)[:60]!r} contains a NUL character") from None
+        raise InputError("the file name contains a NUL character", where) from None
     except OSError as exc:
-        raise InputError(f"cannot look up {str(path)[:60]!r}: {exc.strerror or exc}") from None
+        raise InputError(f"cannot look up the file: {exc.strerror or exc}", where) from None
     return True
 
 

@@ -73,7 +73,7 @@ GAIT = "gait: g\nkind: traveling-wave\namplitude: 30deg\nwaves: 1\nmotion: {spee
 
 @pytest.fixture
 def specials(tmp_path):
-    """name -> path of a FIFO, a device (via a symlink), a directory and sparse oversized files."""
+    """name -> path of a FIFO, a device (via a symlink), a directory, a symlink loop and sparse oversized files."""
     made = {}
     for ext in ("yaml", "json", "csv"):
         fifo = tmp_path / f"fifo.{ext}"
@@ -85,6 +85,9 @@ def specials(tmp_path):
         folder = tmp_path / f"folder.{ext}"
         folder.mkdir()
         made[f"folder.{ext}"] = folder
+        loop = tmp_path / f"loop.{ext}"
+        loop.symlink_to(loop.name)
+        made[f"loop.{ext}"] = loop
         big = tmp_path / f"big.{ext}"
         with open(big, "wb") as fh:
             fh.truncate(2 * 2**30)  # 2 GiB, sparse: refused before a byte is read
@@ -92,7 +95,7 @@ def specials(tmp_path):
     return made
 
 
-@pytest.mark.parametrize("kind", ["fifo", "zero", "folder", "big"])
+@pytest.mark.parametrize("kind", ["fifo", "zero", "folder", "loop", "big"])
 def test_special_and_oversized_files_are_refused_without_reading(specials, tmp_path, kind):
     before = sorted(os.listdir(tmp_path))
     for ext in ("yaml", "json", "csv"):
