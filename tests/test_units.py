@@ -61,3 +61,40 @@ def test_refuses_with_a_reason(text, dimension, fragment):
     with pytest.raises(InputError, match=None) as err:
         parse_quantity(text, dimension)
     assert fragment in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("value", "dimension", "fragment"),
+    [
+        ("1e400pi/1e400", "angle", "not a finite number"),  # inf/inf: was NaN
+        ("1e400 pi", "angle", "not a finite number"),
+        ("pi/1e-300", "angle", "too large"),  # finite, but 3e300 rad
+        ("1e300 pi/1e-300", "angle", "too large"),
+        (10**400, "time", "too large"),  # an int beyond any float: was OverflowError
+        (-(10**400), "length", "too large"),
+        ("1e14 kHz", "frequency", "too large"),  # the number is in range, the SI value is not
+        ("2e15", "mass", "too large"),
+        ("1e400 s", "time", "not a finite number"),
+        ("1" * 400 + " deg", "angle", "expected an angle, got 404 characters"),
+    ],
+)
+def test_every_value_is_finite_and_bounded(value, dimension, fragment):
+    with pytest.raises(InputError) as err:
+        parse_quantity(value, dimension)
+    assert fragment in str(err.value)
+    assert len(str(err.value)) < 200  # a 400-digit value is not echoed whole
+
+
+def test_the_largest_values_still_read():
+    assert parse_quantity("1e15", "time") == 1e15
+    assert parse_quantity(-(10**15), "length") == -1e15
+    assert parse_quantity("1e11 pi/1e-3", "angle") == pytest.approx(math.pi * 1e14)
+
+
+@pytest.mark.parametrize("text", ["2" + " " * 20_000 + "x pi", "pi/" + "1" * 300 + " " * 20_000 + "x",
+                                  "1" + " " * 50_000 + "x"])
+def test_long_text_is_refused_before_the_grammar_runs(text):
+    """The pi pattern backtracks quadratically over runs of spaces (20 kB took 2-8 s); the text of a
+    quantity is at most 64 characters, so it never meets more than that."""
+    with pytest.raises(InputError, match="characters of text"):
+        parse_quantity(text, "angle")
