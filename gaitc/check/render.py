@@ -127,8 +127,8 @@ def _engine(s: dict) -> str:
     engine = s.get("engine", "estimator")
     band = s.get("error_band") or 0.0
     if engine == "estimator":
-        return f"torques from the estimator (±{band:.0%}; `--engine mujoco` to verify)"
-    return f"torques from {engine}" + (f" (±{band:.0%})" if band else "")
+        return f"torques from the estimator (±{100 * band:g} %; --engine mujoco to verify)"
+    return f"torques from {engine}" + (f" (±{100 * band:g} %)" if band else "")
 
 
 def render_report(report: Report, console: Console) -> None:

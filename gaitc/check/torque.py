@@ -72,9 +72,9 @@ def check_torque(
             if band > 0 and finite[:, j].any() and v * (1 + band) > limit[j] * (1 + 1e-12):
                 out.append(joint_finding(
                     "torque-near-limit", "warning",
-                    f"sustained torque {v:.3f} N m (t={time[worst]:.3f} s) is within {who}'s "
-                    f"±{band:.0%} of the limit {limit[j]:.3f} N m (it may be up to {v * (1 + band):.3f} N m"
-                    f"{what}): verify with `gaitc check --engine mujoco`",
+                    f"sustained torque {v:.3f} N m at t={time[worst]:.3f} s is {v / limit[j]:.0%} of the limit "
+                    f"{limit[j]:.3f} N m, within {who}'s ±{100 * band:g} % (it may be up to "
+                    f"{v * (1 + band):.3f} N m{what}): verify with `gaitc check --engine mujoco`",
                     j, joint.name, time=float(time[worst]), value=v, limit=float(limit[j]), unit="N m",
                 ))
             continue
