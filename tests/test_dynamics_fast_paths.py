@@ -160,9 +160,10 @@ def test_check_dynamics_findings_as_the_series_gives_them(share):
         servo = dataclasses.replace(joint.servo, torque_margin=limit / joint.servo.stall_torque)
         joints.append(dataclasses.replace(joint, servo=servo))
     prof = dataclasses.replace(prof, joints=tuple(joints))
-    _, findings = check_dynamics(traj, prof, Environment(0.3))
+    tq, findings = check_dynamics(traj, prof, Environment(0.3))
     torque = np.asarray(est.torque)
-    expected = check_torque(sustained(torque, traj.rate, 0.02), traj.time, prof, raw=torque)
+    expected = check_torque(sustained(torque, traj.rate, 0.02), traj.time, prof, raw=torque, band=tq.band,
+                            sources=tq.peak_source)
     got = [f for f in findings if f.code.startswith("torque")]
     assert [(f.code, f.message) for f in got] == [(f.code, f.message) for f in expected]
     if share == 0.6:

@@ -106,7 +106,7 @@ def run_checks(
     collisions, clearance = check_collisions(profile, frames.R, frames.p, traj.time)
     findings += collisions
     findings += check_budget(profile, traj.rate, purpose, target)
-    torques, sources, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine,
+    torques, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine,
                                                progress=progress)
     findings += dynamic
     required = (np.full(traj.samples, np.nan) if torques.required_friction is None
@@ -127,7 +127,7 @@ def run_checks(
     finite = required[np.isfinite(required)]
     return Report(
         findings=sort_findings(findings),
-        joints=_summaries(traj, profile, motion, torques, sources),
+        joints=_summaries(traj, profile, motion, torques),
         energy_per_distance=float(torques.energy_per_distance),
         distance=float(torques.distance),
         required_friction=float(finite.max()) if finite.size else float("nan"),
@@ -137,10 +137,10 @@ def run_checks(
 
 
 def _summaries(
-    traj: Trajectory, profile: Profile, m: Motion, est: JointTorques, sources: tuple[str, ...]
+    traj: Trajectory, profile: Profile, m: Motion, est: JointTorques
 ) -> tuple[JointSummary, ...]:
     power = np.asarray(est.power)
-    share = est.impact_share
+    sources, share = est.peak_source or ("sustained",) * len(profile.joints), est.impact_share
     peak_speed, peak_accel = m.peak_speed(), m.peak_accel()
     top, bottom = m.servo_angle.max(axis=0), m.servo_angle.min(axis=0)
     out = []

@@ -12,6 +12,7 @@ along. The robot then slips rather than breaks, so that finding is a warning.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -115,9 +116,9 @@ def check_friction(required: np.ndarray, time: np.ndarray, mu: float) -> list[Fi
 def check_dynamics(
     traj: Trajectory, profile: Profile, env: Environment, friction_model: str = "stick", window: float = 0.02,
     frames: Frames | None = None, engine: str = "estimator", progress: Callable[[int, int], None] | None = None,
-) -> tuple[JointTorques, tuple[str, ...], list[Finding]]:
-    """Run the torque ``engine`` (``gaitc.check.engines``) on ``traj`` and return its torques, where
-    each joint's peak comes from (``peak_sources``) and the ``torque`` (``torque-unknown``,
+) -> tuple[JointTorques, list[Finding]]:
+    """Run the torque ``engine`` (``gaitc.check.engines``) on ``traj`` and return its torques (with
+    each joint's ``peak_source`` settled by ``peak_sources``) and the ``torque`` (``torque-unknown``,
     ``torque-near-limit``) findings, the engine's own findings
     and, for the stick model where the engine gives it, the ``friction`` finding. The chapter model
     assumes the body slides along its curve everywhere, so a friction need is not a finding there.
@@ -128,12 +129,13 @@ def check_dynamics(
     torques = get_engine(engine)(traj, profile, env, friction_model=friction_model, window=window, frames=frames,
                                  progress=progress)
     sources = peak_sources(torques, np.array([j.servo.stall_torque for j in profile.joints], dtype=float))
+    torques = replace(torques, peak_source=sources)
     findings = check_torque(torques.sustained, torques.time, profile, raw=torques.torque, band=torques.band,
                             sources=sources, engine=torques.engine)
     findings += torques.findings
     if friction_model == "stick" and torques.required_friction is not None:
         findings += check_friction(torques.required_friction, traj.time, env.friction)
-    return torques, sources, findings
+    return torques, findings
 
 
 _SOURCE_TEXT = {"impact": "an impact", "sustained": "the sustained load", "none": "no load to speak of"}
