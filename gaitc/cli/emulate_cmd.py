@@ -69,7 +69,9 @@ def command(protocol: str, profile: str | None, record: Path | None, as_json: bo
                                    "profile": prof.name if prof else None}))
         else:
             click.echo(path)
-            where = f" (servo ranges of {prof.name})" if prof else " (no --profile: ranges not checked)"
+            from gaitc.cli.output import printable
+
+            where = f" (servo ranges of {printable(prof.name)})" if prof else " (no --profile: ranges not checked)"
             click.echo(f"gaitc emulate: virtual {protocol} controller on {path}{where}; Ctrl-C to stop",
                        err=True)
         sys.stdout.flush()

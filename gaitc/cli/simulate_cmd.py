@@ -149,7 +149,9 @@ def _simulate(traj, prof, settings, bars, toward, export, export_only, limits, e
         if export:
             write_atomic(export, prep.mjcf.encode())
         if export_only:
-            click.echo(f"wrote {export}: MJCF model of {prof.name} ({len(prof.links)} links, "
+            from gaitc.cli.output import printable
+
+            click.echo(f"wrote {export}: MJCF model of {printable(prof.name)} ({len(prof.links)} links, "
                        f"{len(bars)} bars)", err=as_json)
             return
         result = run(prep, window=limits[0], tracking_tolerance=limits[1], estimate=estimate, progress=tick)
