@@ -148,7 +148,7 @@ def test_a_profile_that_cannot_be_read_is_exit_2_naming_it(tmp_path: Path, name:
     code, err = _run(_args(name, tmp_path, profile=profile), tmp_path)
     _no_bug(code, err)
     assert code == 2
-    assert profile in err or os.path.dirname(profile) in err, err
+    assert profile[:40] in err, err  # the path is named (a very long one may be cut short)
 
 
 def test_a_gait_that_cannot_be_read_is_exit_2_for_every_command_that_reads_one(tmp_path: Path) -> None:
