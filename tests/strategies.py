@@ -14,7 +14,7 @@ without a decoder in the tests fails ``test_every_target_has_a_decoder``).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cache
 
 from hypothesis import strategies as st
@@ -233,11 +233,18 @@ class Case:
     profile_mode: str  # "doc" (the gait's profile: key), "option" (--profile) or "default"
     target: str
     force: bool
-    notes: list[str] = field(default_factory=list, compare=False)
+    gait_options: tuple[str, ...] = ()  # --rate/--duration/--set/--friction: change the gait itself
+    check_options: tuple[str, ...] = ()  # --friction-model/--window: how the torque is estimated
 
     @property
     def custom(self) -> bool:
         return self.profile in CUSTOM_PROFILES
+
+    def stream_options(self) -> tuple[str, ...]:
+        """The gait options ``stream`` takes (--rate, --duration)."""
+        opts = self.gait_options
+        return tuple(x for k in range(0, len(opts), 2) if opts[k] in ("--rate", "--duration")
+                     for x in opts[k:k + 2])
 
 
 def profile_names(custom: bool = True) -> list[str]:
@@ -285,4 +292,33 @@ def cases(draw: st.DrawFn, folder: str, profile_name: str, targets: tuple[str, .
         doc["sequence"] = items
     else:
         doc.update(draw(segment(draw(st.sampled_from(kinds)))))
-    return Case(doc, profile_name, mode, draw(st.sampled_from(fitting)), draw(st.booleans()))
+    return Case(doc, profile_name, mode, draw(st.sampled_from(fitting)), draw(st.booleans()),
+                draw(gait_options(doc)), draw(check_options()))
+
+
+@st.composite
+def gait_options(draw: st.DrawFn, doc: dict) -> tuple[str, ...]:
+    """Command-line values that change the gait: each as valid as the file's own."""
+    opts: list[str] = []
+    if draw(st.integers(0, 3)) == 0:
+        opts += ["--rate", f"{draw(st.integers(10, 100))}Hz"]
+    motion = doc.get("motion", {})
+    if "sequence" not in doc and not {"ramp", "accel"} & set(motion) and draw(st.integers(0, 3)) == 0:
+        opts += ["--duration", f"{draw(st.floats(1.0, 4.0)):.2f}s"]  # the default ramp (T/10) follows
+    if draw(st.integers(0, 3)) == 0:
+        opts += ["--set", f"amplitude={draw(st.floats(0.0, 110.0)):.2f}deg"]
+    if draw(st.integers(0, 4)) == 0:
+        opts += ["--set", f"waves={draw(st.floats(0.3, 2.5)):.2f}"]
+    if draw(st.integers(0, 3)) == 0:
+        opts += ["--friction", f"{draw(st.floats(0.05, 1.2)):.3f}"]
+    return tuple(opts)
+
+
+@st.composite
+def check_options(draw: st.DrawFn) -> tuple[str, ...]:
+    opts: list[str] = []
+    if draw(st.integers(0, 3)) == 0:
+        opts += ["--friction-model", draw(st.sampled_from(["stick", "chapter"]))]
+    if draw(st.integers(0, 4)) == 0:
+        opts += ["--window", draw(st.sampled_from(["0", "10ms", "50ms"]))]
+    return tuple(opts)

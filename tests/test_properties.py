@@ -98,7 +98,8 @@ def profile_args(case: gs.Case, robots: str) -> list[str]:
 def write_gait(case: gs.Case, work: Path) -> str:
     path = work / "gait.yaml"
     path.write_text(yaml.safe_dump(case.doc, sort_keys=False))
-    note(f"profile {case.profile} ({case.profile_mode}), target {case.target}, force {case.force}\n"
+    note(f"profile {case.profile} ({case.profile_mode}), target {case.target}, force {case.force}, "
+         f"options {' '.join((*case.gait_options, *case.check_options))}\n"
          + path.read_text())
     return str(path)
 
@@ -211,7 +212,7 @@ def test_check_exits_0_1_2_and_its_json_agrees(robots, profile, data):
     case = draw_case(data, robots, profile)
     with tempfile.TemporaryDirectory() as work:
         gait = write_gait(case, Path(work))
-        args = ["check", gait, *profile_args(case, robots)]
+        args = ["check", gait, *profile_args(case, robots), *case.gait_options, *case.check_options]
         if data.draw(st.booleans(), "--target"):
             args += ["--target", case.target]
         code, out, _ = gaitc(*args, "--json")
@@ -230,23 +231,22 @@ def test_check_exits_0_1_2_and_its_json_agrees(robots, profile, data):
 @SETTINGS
 @given(data=st.data())
 def test_nothing_written_is_outside_a_servo_range(robots, profile, data):
-    from gaitc.compiler import compile_gait
-
     case = draw_case(data, robots, profile)
     with tempfile.TemporaryDirectory() as work:
         gait = write_gait(case, Path(work))
         out = Path(work) / "out.bin"
         force = ["--force"] if case.force else []
-        code, _, _ = gaitc("compile", gait, *profile_args(case, robots), "-t", case.target, "-o", str(out), *force)
+        opts = (*profile_args(case, robots), *case.gait_options, *case.check_options)
+        code, _, _ = gaitc("compile", gait, *opts, "-t", case.target, "-o", str(out), *force)
         event(f"compile exit {code}{' (forced)' if case.force else ''}")
+        if not case.force and code in (0, 1):  # compile refuses exactly what check --target refuses
+            check_code, _, _ = gaitc("check", gait, *opts, "--target", case.target, "--json")
+            assert check_code == code
         if code != 0:
             assert not out.exists(), "a refused compile wrote its output"
             assert not (case.force and code == 1), "--force refused a sequence of a target that fits the profile"
             return
-        spec = f"{robots}/{case.profile}.yaml" if case.custom else (
-            case.profile if case.profile_mode == "option" else None)
-        traj, prof = compile_gait(gait, spec)
-        assert prof.name == case.profile
+        traj, prof = compile_in_process(case, gait, robots, case.gait_options)
         tgt = get_target(case.target)
         values = DECODERS[case.target](out.read_bytes(), prof, traj)
         assert_within_range(values, prof, tgt.unit)
@@ -258,6 +258,29 @@ def test_nothing_written_is_outside_a_servo_range(robots, profile, data):
             assert np.allclose(values, wanted, rtol=0, atol=1e-9)
         else:
             assert_round_trip(values, prof, tgt.unit, wanted)
+
+
+def compile_in_process(case: gs.Case, gait: str, robots: str, options: tuple[str, ...]
+                       ) -> tuple[Trajectory, Profile]:
+    """The trajectory the CLI compiled (its times and rate, to decode timed outputs)."""
+    from gaitc.compiler import compile_gait
+
+    kwargs: dict = {"overrides": {}}
+    for flag, value in zip(options[::2], options[1::2], strict=True):
+        if flag == "--rate":
+            kwargs["rate"] = float(value.removesuffix("Hz"))
+        elif flag == "--duration":
+            kwargs["duration"] = float(value.removesuffix("s"))
+        elif flag == "--set":
+            key, _, raw = value.partition("=")
+            kwargs["overrides"][key] = yaml.safe_load(raw)  # as the CLI reads a --set value
+        elif flag == "--friction":
+            kwargs["overrides"]["friction"] = float(value)
+    spec = f"{robots}/{case.profile}.yaml" if case.custom else (
+        case.profile if case.profile_mode == "option" else None)
+    traj, prof = compile_gait(gait, spec, **kwargs)
+    assert prof.name == case.profile
+    return traj, prof
 
 
 def _finding_key(f: dict) -> tuple:
@@ -282,15 +305,16 @@ def test_checking_the_compiled_json_gives_the_findings_of_the_yaml(robots, profi
     with tempfile.TemporaryDirectory() as work:
         gait = write_gait(case, Path(work))
         seq = str(Path(work) / "seq.json")
-        code, _, _ = gaitc("compile", gait, *profile_args(case, robots), "-o", seq, "--force")
+        opts = (*profile_args(case, robots), *case.gait_options, *case.check_options)
+        code, _, _ = gaitc("compile", gait, *opts, "-o", seq, "--force")
         assert code == 0
-        yaml_code, yaml_out, _ = gaitc("check", gait, *profile_args(case, robots), "--json")
+        yaml_code, yaml_out, _ = gaitc("check", gait, *opts, "--json")
         report = json.loads(yaml_out)
         if any(f["code"] == "angle-range" and f["severity"] == "error" for f in report["findings"]):
             event("angles clamped by --force: findings differ")
             return
         # the sequence carries its robot: no --profile
-        json_code, json_out, _ = gaitc("check", seq, "--json")
+        json_code, json_out, _ = gaitc("check", seq, *case.check_options, "--json")
         assert json_code == yaml_code
         assert_same_findings(json.loads(json_out)["findings"], report["findings"])
 
@@ -304,12 +328,12 @@ def test_compiling_the_compiled_json_gives_the_bytes_of_the_yaml(robots, profile
         gait = write_gait(case, Path(work))
         seq, direct, via = (str(Path(work) / n) for n in ("seq.json", "direct.bin", "via.bin"))
         force = ["--force"] if case.force else []
-        code, _, _ = gaitc("compile", gait, *profile_args(case, robots), "-o", seq, *force)
+        opts = (*profile_args(case, robots), *case.gait_options, *case.check_options)
+        code, _, _ = gaitc("compile", gait, *opts, "-o", seq, *force)
         if code != 0:
             return
-        direct_code, _, _ = gaitc("compile", gait, *profile_args(case, robots), "-t", case.target, "-o", direct,
-                                  *force)
-        via_code, _, _ = gaitc("compile", seq, "-t", case.target, "-o", via, *force)
+        direct_code, _, _ = gaitc("compile", gait, *opts, "-t", case.target, "-o", direct, *force)
+        via_code, _, _ = gaitc("compile", seq, *case.check_options, "-t", case.target, "-o", via, *force)
         event(f"wire exit {direct_code}")
         assert via_code == direct_code
         if direct_code == 0:
@@ -354,7 +378,8 @@ def test_nothing_sent_is_outside_a_servo_range(robots, profile, data):
         mp.setattr(session, "Scheduler", scheduler)
         gait = write_gait(case, Path(work))
         force = ["--force"] if case.force else []
-        code, out, _ = gaitc("stream", gait, *profile_args(case, robots), "--dry-run", "--protocol", case.target,
+        code, out, _ = gaitc("stream", gait, *profile_args(case, robots), *case.stream_options(), "--dry-run",
+                             "--protocol", case.target,
                              "--loop", str(loops), "--json", *force)
         event(f"stream exit {code}{' (forced)' if case.force else ''}")
         if code != 0:
@@ -362,11 +387,7 @@ def test_nothing_sent_is_outside_a_servo_range(robots, profile, data):
             assert not (case.force and code == 1 and b"check-failed" in out), "--force did not stream"
             return
         summary = json.loads(out)
-        from gaitc.compiler import compile_gait
-
-        spec = f"{robots}/{case.profile}.yaml" if case.custom else (
-            case.profile if case.profile_mode == "option" else None)
-        traj, prof = compile_gait(gait, spec)
+        traj, prof = compile_in_process(case, gait, robots, case.stream_options())
         prof = session.stream_profile(prof, protocol=case.target, rate=traj.rate)
         tgt = get_target(case.target)
         values = DECODERS[case.target](b"".join(sent), prof, traj)
