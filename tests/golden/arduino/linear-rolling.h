@@ -1,5 +1,5 @@
 /*
- * gaitc arduino: gait linear-rolling (c478fbfd4c9c) on profile chen2007-spatial (037a7de01f8b)
+ * gaitc arduino: gait linear-rolling (c478fbfd4c9c) on profile chen2007-spatial (bc615a636a19)
  * 101 frames x 8 joints at 5 Hz (20.000 s); table 1616 bytes of flash
  * gaitc_frames[k][j]: pulse width of joint j in frame k, microseconds; gaitc_pins[j]: its pin
  * joints: j1->pin 0, j2->pin 1, j3->pin 2, j4->pin 3, j5->pin 4, j6->pin 5, j7->pin 6, j8->pin 7

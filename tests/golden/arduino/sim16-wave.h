@@ -1,5 +1,5 @@
 /*
- * gaitc arduino: gait sim16-wave (bb4dbdcd2799) on profile chen2007-sim16 (2a2b0024dc71)
+ * gaitc arduino: gait sim16-wave (bb4dbdcd2799) on profile chen2007-sim16 (44f599682f5d)
  * 161 frames x 15 joints at 5 Hz (32.000 s); table 4830 bytes of flash
  * gaitc_frames[k][j]: pulse width of joint j in frame k, microseconds; gaitc_pins[j]: its pin
  * joints: j1->pin 0, j2->pin 1, j3->pin 2, j4->pin 3, j5->pin 4, j6->pin 5, j7->pin 6, j8->pin 7, j9->pin 8, j10->pin 9, j11->pin 10, j12->pin 11, j13->pin 12, j14->pin 13, j15->pin 14
