@@ -224,3 +224,28 @@ def test_print_table_escapes_cells_for_plain_and_rich_output() -> None:
     console.print(markup("[/] [bold]x"))
     assert "[/] [bold]x" in console.export_text()
     assert np.all([printable(chr(c)) != chr(c) for c in range(0x20)])
+
+
+def test_csv_header_keeps_every_joint_name_in_its_field(tmp_path: Path) -> None:
+    from gaitc.sequence_io import load_sequence
+
+    names = ["a,b", 'q"z', "x\ny", "plain"]
+    p = PROFILES["micro5"]
+    prof = replace(p, joints=tuple(replace(j, name=names[k % len(names)] + str(k)) for k, j in enumerate(p.joints)))
+    traj = make_traj(prof, gait_wave(prof, 10))
+    path = tmp_path / "seq.csv"
+    path.write_bytes(get_target("csv").render(traj, prof))
+    back = load_sequence(path, prof)
+    assert [j.name for j in back.joints] == [j.name for j in prof.joints]
+    np.testing.assert_allclose(back.angles, traj.angles, atol=1e-11)
+
+
+def test_emulate_record_header_keeps_the_profile_name_on_its_comment_line(tmp_path: Path) -> None:
+    from gaitc.emulate.controller import VirtualController
+    from gaitc.emulate.record import read_record, write_record
+
+    prof = replace(PROFILES["rc8"], name="x\n0.5,0,6000,0")
+    path = tmp_path / "record.csv"
+    write_record(VirtualController("maestro", prof), path, {})
+    assert read_record(path) == []  # the controller received nothing: no row may appear
+    assert path.read_text().count("\n") == 2

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from gaitc.emulate.controller import VirtualController
 from gaitc.fileio import write_atomic
+from gaitc.targets._text import ascii_printable
 
 
 def record_bytes(controller: VirtualController, path: Path, summary: dict) -> bytes:
@@ -28,7 +29,7 @@ def record_bytes(controller: VirtualController, path: Path, summary: dict) -> by
                "events": [[round(e.t, 6), e.channel, e.value, e.frame] for e in controller.events]}
         return (json.dumps(doc, indent=None) + "\n").encode()
     buf = io.StringIO()
-    profile = controller.profile.name if controller.profile is not None else "none"
+    profile = ascii_printable(controller.profile.name) if controller.profile is not None else "none"
     buf.write(f"# gaitc emulate record: protocol {controller.protocol}, unit {controller.unit}, "
               f"profile {profile}\n")
     buf.write("time_s,channel,value,frame\n")

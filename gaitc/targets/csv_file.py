@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import io
 
 import numpy as np
@@ -14,9 +15,9 @@ from gaitc.trajectory import Trajectory
 def render(traj: Trajectory, profile: Profile) -> bytes:
     """Header ``time_s,<joint>_rad,...`` then T rows; 12 significant digits (about 1e-12 rad)."""
     out = io.StringIO()
-    header = ",".join(["time_s", *(f"{j.name}_rad" for j in traj.joints)])
-    np.savetxt(out, np.column_stack([traj.time, traj.angles]), delimiter=",", fmt="%.12g",
-               header=header, comments="")
+    # quoted where a joint name needs it (a comma, a quote, a line break): the header stays one record
+    csv.writer(out, lineterminator="\n").writerow(["time_s", *(f"{j.name}_rad" for j in traj.joints)])
+    np.savetxt(out, np.column_stack([traj.time, traj.angles]), delimiter=",", fmt="%.12g")
     return out.getvalue().encode()
 
 
