@@ -8,7 +8,8 @@
 - The output may not be a file this run read (the gait, the profile, a sequence): ``note_input``
   records each input as it is read and a write onto one of them is refused.
 - Temporary files are named ``.NAME.gaitc-PID-RANDOM.tmp``. They are removed on every exit path
-  this process controls; one left by a killed run (its process gone, or older than a day) is
+  this process controls (an error, Ctrl-C, SIGTERM and SIGHUP, after which the signal ends the
+  process as it would have); one left by a killed run (its process gone, or older than a day) is
   removed by the next write into that folder.
 - An ``OSError`` becomes a gaitc error naming the path and the reason (``environment_error``):
   exit 2, or 3 when the path is a device.
@@ -23,6 +24,7 @@ import re
 import secrets
 import stat
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from gaitc.errors import GaitcError, HardwareError, InputError
@@ -188,21 +190,61 @@ def _replace(real: str, data: bytes, mode: int | None) -> None:
     """Write a temporary beside ``real``, then rename it over ``real`` (kept ``mode``, else the umask's)."""
     folder = os.path.dirname(real)
     remove_stale(folder)
-    fd, tmp = _create_temporary(real)
+    with _signals_clean_up() as arm:
+        fd, tmp = _create_temporary(real)
+        try:
+            arm()
+            if mode is None:
+                umask = os.umask(0)
+                os.umask(umask)
+                mode = 0o666 & ~umask
+            os.fchmod(fd, mode)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, real)
+        finally:  # every exit path: an error, Ctrl-C, SIGTERM or SIGHUP (below)
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+
+
+class _Signalled(BaseException):
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_signalled(signum: int, frame: object) -> None:
+    raise _Signalled(signum)
+
+
+@contextlib.contextmanager
+def _signals_clean_up() -> Iterator[Callable[[], None]]:
+    """While a temporary exists, SIGTERM and SIGHUP (where nobody handles them) first remove it, then
+    end the process by that same signal, as they would have. Yields ``arm`` to install the handlers."""
+    import signal
+    import threading
+
+    previous: dict[int, object] = {}
+
+    def arm() -> None:
+        if threading.current_thread() is not threading.main_thread():
+            return
+        for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+            if sig is not None and signal.getsignal(sig) == signal.SIG_DFL:
+                previous[sig] = signal.signal(sig, _raise_signalled)
+
+    caught = None
     try:
-        if mode is None:
-            umask = os.umask(0)
-            os.umask(umask)
-            mode = 0o666 & ~umask
-        os.fchmod(fd, mode)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, real)
-    finally:  # every exit path: an error, Ctrl-C, a signal handler's exception
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+        yield arm
+    except _Signalled as exc:
+        caught = exc.signum
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)  # type: ignore[arg-type]
+    if caught is not None:
+        os.kill(os.getpid(), caught)  # the default action, now that nothing is left behind
 
 
 def _check_name_length(real: str) -> None:

@@ -334,3 +334,18 @@ def test_a_real_killed_compile_is_cleaned_up(tmp_path: Path) -> None:
     code, _, err = run_cli(["compile", "flapping", *SHORT, "-o", str(tmp_path / "out.json")])
     assert code == 0, err
     assert _temporaries(tmp_path) == []
+
+
+@pytest.mark.parametrize("signame", ["SIGTERM", "SIGHUP"])
+def test_a_terminated_write_removes_its_temporary_and_dies_by_the_signal(tmp_path: Path, signame: str) -> None:
+    child = subprocess.run(
+        [sys.executable, "-c",
+         "import os, signal, time\n"
+         "from gaitc import fileio\n"
+         f"os.fsync = lambda fd: (os.kill(os.getpid(), signal.{signame}), time.sleep(30))\n"
+         f"fileio.write_atomic({str(tmp_path / 'out.json')!r}, b'partial')\n"
+         "print('survived')\n"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert child.returncode == -getattr(__import__("signal"), signame), child.stderr
+    assert "survived" not in child.stdout
+    assert _temporaries(tmp_path) == [] and not (tmp_path / "out.json").exists()
