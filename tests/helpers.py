@@ -13,6 +13,9 @@ from gaitc.cli import cli, main
 from gaitc.model import Profile
 from gaitc.trajectory import JointInfo, Provenance, Trajectory
 
+#: copies of the servo reference (vectors, timing table, Maestro script) kept in the repository
+REFERENCE = Path(__file__).parent / "data" / "reference"
+
 
 def write(tmp_path: Path, name: str, text: str) -> Path:
     path = tmp_path / name

@@ -1,31 +1,20 @@
 """The emulator's receive-side decoders against the reference byte vectors (independent truth).
 
-Every one of the 64 vectors in ``shared/reference/vectors.json`` is decoded back to the input it
-was made from. The decoders share no code with the encoders in ``gaitc.targets``/``gaitc.protocols``.
+Every one of the 64 vectors in ``tests/data/reference/vectors.json`` (a copy of the servo reference)
+is decoded back to the input it was made from. The decoders share no code with the encoders in
+``gaitc.targets``/``gaitc.protocols``.
 """
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
 from gaitc.emulate import decoders as d
+from tests.helpers import REFERENCE
 
-
-def _find_vectors() -> Path:
-    here = Path(__file__).resolve()
-    for base in [here.parent, *here.parents]:
-        for cand in (base / "shared" / "reference" / "vectors.json",
-                     base.parent / "shared" / "reference" / "vectors.json"):
-            if cand.is_file():
-                return cand
-    pytest.skip("shared/reference/vectors.json not found beside the repository")
-    raise AssertionError  # unreachable
-
-
-VECTORS = json.loads(_find_vectors().read_text())
+VECTORS = json.loads((REFERENCE / "vectors.json").read_text())
 
 
 def _bytes(hexstr: str) -> bytes:

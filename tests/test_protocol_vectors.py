@@ -1,4 +1,5 @@
-"""Every vector of ../shared/reference/vectors.json reproduced byte for byte by gaitc.protocols.
+"""Every vector of tests/data/reference/vectors.json (a copy of the servo reference) reproduced byte
+for byte by gaitc.protocols.
 
 The vectors were produced by vendor host libraries or taken from vendor manuals (see the file's
 ``verification`` field); nothing here is computed by the code under test to check itself.
@@ -8,25 +9,14 @@ from __future__ import annotations
 
 import json
 import re
-from pathlib import Path
 
 import pytest
 
 from gaitc.protocols import dynamixel as dxl
 from gaitc.protocols import lx16a, maestro, minissc, ssc32
+from tests.helpers import REFERENCE
 
-VECTORS = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "vectors.json"
-
-
-def _load() -> list[dict]:
-    if not VECTORS.exists():
-        return []
-    return json.loads(VECTORS.read_text())
-
-
-ALL = _load()
-pytestmark = pytest.mark.skipif(not ALL, reason=f"reference vectors not found at {VECTORS} "
-                                "(CI keeps a copy of shared/ beside the clone)")
+ALL = json.loads((REFERENCE / "vectors.json").read_text())
 
 
 def h(text: str) -> bytes:

@@ -1,5 +1,5 @@
 """The target registry (built-ins and the entry-point group), the line budget against
-shared/reference/timing.md, and what targets refuse."""
+tests/data/reference/timing.md (a copy of the servo reference), and what targets refuse."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ from gaitc.model import Controller, Servo, Ticks
 from gaitc.protocols import dynamixel as dxl
 from gaitc.targets import TARGETS, get_target
 from gaitc.targets.budget import line_budget, max_frame_rate
+from tests.helpers import REFERENCE
 from tests.test_targets_roundtrip import DEG, PROFILES, gait_wave, make_profile, make_traj
 
 WIRE = ["maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a"]
@@ -97,12 +98,10 @@ def test_a_broken_plugin_warns_and_leaves_the_builtins(tmp_path, monkeypatch):
 
 # ----------------------------------------------------------------------------- line budget vs timing.md
 
-TIMING = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "timing.md"
+TIMING = REFERENCE / "timing.md"
 
 
 def _timing_rows() -> list[tuple[str, int, int, list[int]]]:
-    if not TIMING.exists():
-        return []
     rows = []
     for line in TIMING.read_text().splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
@@ -138,7 +137,10 @@ def _profile_for(row: str, n: int):
 ROWS = _timing_rows()
 
 
-@pytest.mark.skipif(not ROWS, reason=f"{TIMING} not found (CI keeps shared/ beside the clone)")
+def test_timing_md_has_its_rows():
+    assert len(ROWS) >= 9 * 4, ROWS  # every protocol at several servo counts, never an empty parametrize
+
+
 @pytest.mark.parametrize(("row", "n", "nbytes", "rates"), ROWS, ids=[f"{r[0][:30]}-N{r[1]}" for r in ROWS])
 def test_bytes_per_frame_and_max_rate_match_timing_md(row, n, nbytes, rates):
     found = _profile_for(row, n)

@@ -14,6 +14,7 @@ import pytest
 from gaitc.errors import InputError
 from gaitc.protocols.maestro_script import ScriptError, compiled_size
 from gaitc.targets import get_target
+from tests.helpers import REFERENCE
 from tests.test_targets_roundtrip import PROFILES, gait_random, gait_wave, make_traj
 
 BUILTIN_GAITS = sorted(p.stem for p in (Path(__file__).parents[1] / "gaits").glob("*.yaml"))
@@ -109,10 +110,9 @@ def test_arduino_pins_option_and_refusals():
 
 # ----------------------------------------------------------------------------- Maestro script memory
 
-EXAMPLE = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "maestro-script-example.txt"
+EXAMPLE = REFERENCE / "maestro-script-example.txt"
 
 
-@pytest.mark.skipif(not EXAMPLE.exists(), reason="shared/reference is not beside the repository")
 def test_size_of_the_reference_example_script():
     # by hand: "10 0 speed" x2 = 2 x (LITERAL8_N 2+2, SPEED 1) = 10; three "4000 6000 pose" =
     # 3 x (LITERAL_N 2+4, call 1) = 21; REPEAT 3; sub pose: 2 x (LITERAL8 2 + SERVO 1) + call 1 +
