@@ -2,8 +2,10 @@
 
 Order of work: load -> refuse a rate the line cannot carry -> check (exit 1 on a violation unless
 --force) -> plan and encode every frame -> open the port -> torque on (bus servos) -> slow move to
-the first frame -> frames on absolute deadlines -> end state -> summary. Ctrl-C, a vanished port, a
-write timeout or a controller error end on the stop state and exit 130 or 3.
+the first frame -> frames on absolute deadlines -> end state -> summary. A stop signal (SIGINT,
+SIGTERM, SIGHUP, SIGQUIT), a vanished port, a write timeout or a controller error end on the stop
+state and exit 128 + the signal's number (130 for Ctrl-C) or 3; a signal before the port is open
+ends at once (nothing was sent) with the same exit code.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import sys
 import click
 
 from gaitc.cli.common import Quantity, duration_option, gait_argument, load_input, profile_option, rate_option
+from gaitc.stream.transport import BAUD_RANGE, MAX_WRITE_TIMEOUT
 
 _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
 
@@ -24,7 +27,8 @@ _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "
               "`gaitc emulate` pty, loop://, socket://HOST:PORT, spy://PORT. Required unless --dry-run.")
 @profile_option
 @click.option("--protocol", metavar="X", help=f"Wire protocol (default: the profile's): {', '.join(_WIRE)}.")
-@click.option("--baud", type=click.IntRange(min=1), metavar="N", help="Baud rate (default: the profile's).")
+@click.option("--baud", type=click.IntRange(*BAUD_RANGE), metavar="N",
+              help=f"Baud rate, {BAUD_RANGE[0]} to {BAUD_RANGE[1]:,} (default: the profile's).")
 @rate_option
 @duration_option
 @click.option("--loop", "loops", type=click.IntRange(min=1), default=1, show_default=True, metavar="N",
@@ -35,7 +39,7 @@ _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "
 @click.option("--force", is_flag=True, help="Stream even if the check fails (angles are still clamped to "
               "each servo's range).")
 @click.option("--write-timeout", type=Quantity("time"), default=1.0, show_default=True, metavar="S",
-              help="A write that takes longer than this ends the stream (exit 3).")
+              help=f"A write that takes longer than this ends the stream (exit 3); at most {MAX_WRITE_TIMEOUT:g} s.")
 @click.option("--realtime", is_flag=True, help="Ask the OS for real-time scheduling of the timing loop "
               "(SCHED_FIFO; needs root or CAP_SYS_NICE): less jitter on a busy machine.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
@@ -48,20 +52,42 @@ def command(ctx: click.Context, gait: str, port: str | None, profile: str | None
     Frames go out on absolute deadlines from a monotonic clock. Before the first frame the robot moves
     slowly from home (bus servos: from where they are) to the start pose; at the end it holds the last
     pose or goes home slowly, per the profile. Exit codes: 0 done, 1 check failed or rate too high for
-    the line, 2 bad input, 3 port or controller failure, 130 Ctrl-C.
+    the line, 2 bad input, 3 port or controller failure, 130 Ctrl-C (SIGINT), 143 SIGTERM, 129 SIGHUP,
+    131 SIGQUIT.
     """
+    from gaitc.stream.signals import Abort, Interrupts, exit_code
+
+    with Interrupts() as interrupts:
+        try:
+            _stream(ctx, interrupts, gait, port, profile, protocol, baud, rate, duration, loops, dry_run, verify,
+                    force, write_timeout, realtime, as_json)
+        except Abort as exc:  # a stop signal before the port was open: nothing was sent, nothing to stop
+            interrupts.settle()
+            message = f"interrupted ({exc.signal}) before streaming began; nothing was sent"
+            if as_json:
+                click.echo(json.dumps({"ok": False, "outcome": "interrupted", "message": message,
+                                       "signal": exc.signal, "frames_sent": 0}))
+            else:
+                click.echo(f"gaitc: stream stopped: {message}; 0 frames sent", err=True)
+            ctx.exit(exit_code(exc.signal))
+
+
+def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile: str | None,
+            protocol: str | None, baud: int | None, rate: float | None, duration: float | None, loops: int,
+            dry_run: bool, verify: bool, force: bool, write_timeout: float, realtime: bool, as_json: bool) -> None:
+    """The stream command's work, with the stop signals already handled (``interrupts``)."""
     from gaitc.cli.output import warn
     from gaitc.errors import ExitCode, InputError
     from gaitc.stream import session
     from gaitc.stream.progress import Progress
-    from gaitc.stream.transport import NullTransport, open_port
+    from gaitc.stream.transport import NullTransport, check_baud, check_write_timeout, open_port
 
     if not dry_run and not port:
         raise InputError("--port is required (or --dry-run to stream to nowhere)")
-    if not write_timeout > 0:
-        raise InputError(f"--write-timeout must be > 0 s, got {write_timeout:g}")
+    check_write_timeout(write_timeout)
     traj, prof = load_input(gait, profile, rate, duration)
     sprof = session.stream_profile(prof, protocol=protocol, baud=baud, rate=traj.rate)
+    check_baud(sprof.controller.baud, "--baud" if baud is not None else f"profile {prof.name}: controller.baud")
     session.wire_target(sprof)
     if verify and not session.supported(sprof.controller.protocol):
         _note(f"--verify: {sprof.controller.protocol} has no error read-back; streaming without it")
@@ -84,10 +110,11 @@ def command(ctx: click.Context, gait: str, port: str | None, profile: str | None
     description = f"{traj.provenance.gait or 'sequence'} -> {where}"
     progress = Progress(Progress.choose(as_json), len(plan.frames), plan.rate, description)
     try:
-        with session.Interrupts() as interrupts:
-            result = session.run_stream(plan, transport, verify=verify, progress=progress, stop=interrupts,
-                                        dry_run=dry_run)
+        interrupts.arm(transport.cancel_write)  # from here a signal stops safely, a blocked write at once
+        result = session.run_stream(plan, transport, verify=verify, progress=progress, stop=interrupts,
+                                    dry_run=dry_run)
     finally:
+        interrupts.settle()
         transport.close()
     summary = result.summary
     summary["scheduling"] = scheduling or "normal"

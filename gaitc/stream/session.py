@@ -16,11 +16,9 @@ from __future__ import annotations
 
 import contextlib
 import gc
-import signal
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from types import FrameType
 
 import numpy as np
 
@@ -29,9 +27,20 @@ from gaitc.model import Profile
 from gaitc.stream import safety
 from gaitc.stream.progress import Progress
 from gaitc.stream.schedule import Scheduler, Stopped, max_rate
-from gaitc.stream.transport import TransportError
+from gaitc.stream.signals import Abort, Interrupts, exit_code
+from gaitc.stream.transport import TransportError, WriteCancelled
 from gaitc.stream.verify import INTERVAL, ControllerError, StatusReader, Verifier, bus_exchange, supported
 from gaitc.trajectory import Trajectory
+
+__all__ = ["Interrupts", "Plan", "Result", "build_plan", "check_line_budget", "run_stream", "stream_profile"]
+
+#: the most joint values (frames x joints) one stream may plan: every frame is encoded before the
+#: port opens, so this bounds the memory (about 1 kB per frame of 8 joints, with the temporaries);
+#: 500 000 frames of 8 joints are 2.8 hours at 50 Hz
+MAX_PLAN_VALUES = 4_000_000
+#: s, the write timeout of the stop state after a stop signal cut a blocked write: the line has just
+#: shown it is not drained, so the stop state gets a short try rather than another --write-timeout
+STOP_WRITE_TIMEOUT = 1.0
 
 
 def stream_profile(profile: Profile, *, protocol: str | None = None, baud: int | None = None,
@@ -97,6 +106,7 @@ def build_plan(traj: Trajectory, profile: Profile, *, loops: int = 1, force: boo
                          f"{len(profile.joints)}")
     if loops < 1:
         raise InputError(f"--loop must be at least 1, got {loops}")
+    _guard_size(len(traj.angles), len(profile.joints), loops, float(traj.rate))
     target = wire_target(profile)
     rate = float(traj.rate)
     gait = np.asarray(traj.angles, dtype=float)
@@ -123,6 +133,21 @@ def build_plan(traj: Trajectory, profile: Profile, *, loops: int = 1, force: boo
     frames = [target.encode_frame(row, profile) for row in units]
     return Plan(profile, target, rate, angles, units, frames, segments, start, start_from, force, clamped,
                 traj, loops)
+
+
+def _guard_size(frames: int, joints: int, loops: int, rate: float) -> None:
+    """Refuse (before any memory is taken) a stream longer than ``MAX_PLAN_VALUES`` joint values."""
+    most = MAX_PLAN_VALUES // max(joints, 1)
+    if frames * loops <= most:  # Python ints: no overflow whatever --loop says
+        return
+    hours = most / rate / 3600
+    if loops > 1:
+        raise InputError(f"--loop: {loops} loops of {frames} frames are {frames * loops:,} frames; a stream "
+                         f"is planned whole before it starts and may have at most {most:,} frames of "
+                         f"{joints} joints ({hours:.1f} h at {rate:g} Hz): use --loop {max(1, most // frames)} "
+                         "or less")
+    raise InputError(f"the sequence has {frames:,} frames of {joints} joints; a stream may have at most "
+                     f"{most:,} ({hours:.1f} h at {rate:g} Hz): use a shorter --duration or a lower --rate")
 
 
 def replan(plan: Plan, start_pose: np.ndarray, start_from: str) -> Plan:
@@ -170,33 +195,6 @@ def check_line_budget(profile: Profile, rate: float, verify: bool = False) -> No
 
 
 # ------------------------------------------------------------------------------------------ running
-
-
-class Interrupts:
-    """SIGINT/SIGTERM handling for a stream: the first signal asks the loop to stop after the frame
-    on the wire (frames are never cut in half), a second one aborts at once (KeyboardInterrupt)."""
-
-    def __init__(self) -> None:
-        self.signal: str | None = None
-        self._old: dict = {}
-
-    def _handler(self, signum: int, frame: FrameType | None) -> None:
-        if self.signal is not None:
-            raise KeyboardInterrupt
-        self.signal = signal.Signals(signum).name
-
-    def __call__(self) -> bool:
-        return self.signal is not None
-
-    def __enter__(self) -> Interrupts:
-        for s in (signal.SIGINT, signal.SIGTERM):
-            with contextlib.suppress(ValueError):  # not the main thread: keep the default handling
-                self._old[s] = signal.signal(s, self._handler)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        for s, h in self._old.items():
-            signal.signal(s, h)
 
 
 @dataclass
@@ -252,12 +250,18 @@ def set_torque(transport: object, profile: Profile, on: bool, verify: bool) -> N
 
 def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress: Progress | None = None,
                stop: Callable[[], bool] = lambda: False, dry_run: bool = False,
-               clock: Callable[[], float] = time.perf_counter) -> Result:
-    """Send the plan on ``transport`` and end on a defined state whatever happens."""
+               clock: Callable[[], float] = time.perf_counter,
+               sleep: Callable[[float], None] = time.sleep) -> Result:
+    """Send the plan on ``transport`` and end on a defined state whatever happens.
+
+    stop:  polled between frames (``Interrupts``: a stop signal); its ``signal`` attribute names it
+    clock, sleep: the monotonic clock the frames are timed on and how to wait on it (tests pass a
+    fake pair, so that no result depends on how busy the machine is)
+    """
     profile = plan.profile
     protocol = profile.controller.protocol
     verifier = Verifier(profile) if verify and supported(protocol) and not dry_run else None
-    scheduler = Scheduler(plan.rate, clock=clock)
+    scheduler = Scheduler(plan.rate, clock=clock, sleep=sleep)
     last_sent = [-1]
     extra_bytes = [0]
     progress = progress or Progress("quiet", len(plan.frames), plan.rate, "")
@@ -286,6 +290,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
 
     outcome, message, code = "completed", "", int(ExitCode.OK)
     stop_sent = 0
+    aborted = False
     try:
         if protocol in safety.BUS_PROTOCOLS and not dry_run:
             plan = _start_bus(plan, transport, verify, progress)
@@ -301,17 +306,29 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
                 transport.write(verifier.query_bytes())  # type: ignore[attr-defined]
                 verifier.sent(clock())
             verifier.wait_reply(transport, clock)
-    except (Stopped, KeyboardInterrupt, HardwareError) as exc:
-        outcome, code, message = _classify(exc)
+    except (Stopped, WriteCancelled, KeyboardInterrupt, HardwareError) as exc:
+        outcome, code, message = _classify(exc, getattr(stop, "signal", None))
+        cut = isinstance(exc, WriteCancelled) and exc.sent > 0
+        aborted = isinstance(exc, Abort) and exc.second
+        if cut:
+            message += f" during a blocked write ({exc.sent} of {exc.size} bytes went out)"
         if outcome == "vanished":
             message += "; no stop state could be sent (the port is gone)"
+        elif aborted:
+            message += "; aborted by a second signal: no stop state was sent"
         elif last_sent[0] >= 0:
-            stop_sent, note = _send_stop_state(plan, transport, last_sent[0], clock, outcome)
+            stop_sent, note, aborted = _send_stop_state(plan, transport, last_sent[0], clock, sleep,
+                                                        "timeout" if cut else outcome)
             message += note
-    if outcome != "vanished" and not dry_run and profile.controller.torque_after == "off" \
+    if outcome != "vanished" and not aborted and not dry_run and profile.controller.torque_after == "off" \
             and protocol in safety.TORQUE_OFF_PROTOCOLS:
+        resume = getattr(transport, "resume", None)
+        if resume is not None and getattr(transport, "cancelled", False):  # a signal came before any frame
+            resume(STOP_WRITE_TIMEOUT)
         try:
             set_torque(transport, profile, False, False)
+        except (KeyboardInterrupt, WriteCancelled):
+            message += "; torque off was cut short by a second signal"
         except HardwareError as exc:
             if outcome == "completed":
                 outcome, code, message = _classify(exc)
@@ -347,11 +364,13 @@ def _start_bus(plan: Plan, transport: object, verify: bool, progress: Progress) 
     return plan
 
 
-def _classify(exc: BaseException) -> tuple[str, int, str]:
-    """(outcome, exit code, message) of what ended a stream early."""
-    if isinstance(exc, (Stopped, KeyboardInterrupt)):
-        reason = exc.reason if isinstance(exc, Stopped) else ""
-        return "interrupted", int(ExitCode.INTERRUPTED), "interrupted" + (f" ({reason})" if reason else "")
+def _classify(exc: BaseException, signal_name: str | None = None) -> tuple[str, int, str]:
+    """(outcome, exit code, message) of what ended a stream early; a stop signal exits 128 + its
+    number (130 SIGINT, 143 SIGTERM, 129 SIGHUP, 131 SIGQUIT)."""
+    if isinstance(exc, (Stopped, WriteCancelled, KeyboardInterrupt)):
+        reason = exc.reason if isinstance(exc, Stopped) else exc.signal if isinstance(exc, Abort) else ""
+        reason = reason or signal_name or ""
+        return "interrupted", exit_code(reason), "interrupted" + (f" ({reason})" if reason else "")
     if isinstance(exc, ControllerError):
         return "controller", int(ExitCode.HARDWARE), str(exc)
     if isinstance(exc, TransportError):
@@ -360,9 +379,15 @@ def _classify(exc: BaseException) -> tuple[str, int, str]:
 
 
 def _send_stop_state(plan: Plan, transport: object, last: int, clock: Callable[[], float],
-                     outcome: str) -> tuple[int, str]:
-    """The defined end after a failure: hold the last pose (sent again) or go home slowly."""
+                     sleep: Callable[[float], None], outcome: str) -> tuple[int, str, bool]:
+    """The defined end after a failure: hold the last pose (sent again) or go home slowly.
+    Returns (frames sent, the note for the message, whether a second signal aborted it). ``outcome``
+    ``timeout``: the line was stuck (a write timed out or a signal cut it), so its queued output is
+    dropped first."""
     profile = plan.profile
+    resume = getattr(transport, "resume", None)
+    if resume is not None:  # a stop signal refused writes from the moment it came
+        resume(STOP_WRITE_TIMEOUT if outcome == "timeout" else None)
     if outcome == "timeout":
         transport.discard_output()  # type: ignore[attr-defined]
         if profile.controller.protocol == "ssc32":
@@ -370,20 +395,22 @@ def _send_stop_state(plan: Plan, transport: object, last: int, clock: Callable[[
             try:
                 transport.write(plan_prefix)  # type: ignore[attr-defined]
             except HardwareError:
-                return 0, "; the stop state could not be sent"
+                return 0, "; the stop state could not be sent", False
+            except (KeyboardInterrupt, WriteCancelled):
+                return 0, "; the stop state was cut short by a second signal", True
     angles = safety.stop_frames(plan.angles[last], profile, plan.rate)
     units = plan.target.to_units(angles, profile, clamp=True)
     _guard_units(np.asarray(units), profile, plan.target.unit)
     frames = [plan.target.encode_frame(row, profile) for row in units]
-    scheduler = Scheduler(plan.rate, clock=clock)
+    scheduler = Scheduler(plan.rate, clock=clock, sleep=sleep)
     state = "going home" if profile.controller.end == "home" else "holding the last pose"
     try:
         scheduler.run(frames, lambda b: transport.write(b))  # type: ignore[attr-defined]
-    except KeyboardInterrupt:
-        return scheduler.stats.sent, f"; stop state ({state}) cut short by a second interrupt"
+    except (KeyboardInterrupt, WriteCancelled):
+        return scheduler.stats.sent, f"; stop state ({state}) cut short by a second signal", True
     except HardwareError as exc:
-        return scheduler.stats.sent, f"; the stop state ({state}) could not be sent: {exc}"
-    return scheduler.stats.sent, f"; stop state sent ({state}, {scheduler.stats.sent} frame(s))"
+        return scheduler.stats.sent, f"; the stop state ({state}) could not be sent: {exc}", False
+    return scheduler.stats.sent, f"; stop state sent ({state}, {scheduler.stats.sent} frame(s))", False
 
 
 def _summary(plan: Plan, transport: object, stats: dict, outcome: str, message: str, verify: bool,

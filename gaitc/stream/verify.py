@@ -7,6 +7,12 @@
   error bits) must be 0. Torque Enable writes and the start-pose read are answered the same way.
 - Mini SSC II and SSC-32 have no error read-back: ``--verify`` says so and streams without.
 
+Only a real reply counts: a Maestro reply is exactly 2 bytes per Get Errors with no bit set above
+the documented ones (0-8); a Dynamixel reply is a whole status packet (header, the pinged ID, the
+Ping's parameter count, a good CRC-16 / checksum). Anything else (bytes nobody asked for, a steady
+stream of zeros, a wrong length, a bad CRC, another servo's ID) ends the stream as a controller
+failure (exit 3): a controller that does not speak the protocol cannot be said to report no error.
+
 Queries go out right after a frame, when the next deadline leaves room; replies are read in the
 idle time between frames, so verifying never moves a deadline. A reply that does not come within
 ``timeout`` s ends the stream too (the controller is not listening).
@@ -41,7 +47,9 @@ class StatusReader:
     def __init__(self, protocol: str) -> None:
         self.protocol = protocol
         self.buf = bytearray()
-        self.bad = 0
+        self.bad = 0  # packets with a valid header but a bad CRC/checksum or not a status packet
+        self.junk = 0  # bytes outside any packet
+        self.last_bad: bytes = b""
 
     def feed(self, data: bytes) -> list:
         from gaitc.protocols import dynamixel as dxl
@@ -54,9 +62,10 @@ class StatusReader:
         while True:
             i = self.buf.find(header)
             if i < 0:
-                del self.buf[: max(0, len(self.buf) - len(header) + 1)]
+                cut = max(0, len(self.buf) - len(header) + 1)
+                self._junk(cut)
                 return out
-            del self.buf[:i]
+            self._junk(i)
             total = length(bytes(self.buf))
             if total is None or len(self.buf) < total:
                 return out
@@ -66,6 +75,13 @@ class StatusReader:
                 out.append(parse(packet))
             except ValueError:
                 self.bad += 1
+                self.last_bad = packet[:16]
+
+    def _junk(self, n: int) -> None:
+        if n:
+            self.junk += n
+            self.last_bad = bytes(self.buf[: min(n, 16)])
+            del self.buf[:n]
 
 
 def describe_dxl_error(protocol: str, error: int) -> str:
@@ -89,6 +105,7 @@ class Verifier:
     _buf: bytearray = field(default_factory=bytearray)
     _ids_turn: int = 0
     _reader: StatusReader | None = None
+    _asked: int | None = None  # the ID the pending Ping went to
 
     def __post_init__(self) -> None:
         self.protocol = self.profile.controller.protocol
@@ -108,6 +125,7 @@ class Verifier:
         ids = [j.channel for j in self.profile.joints]
         ident = ids[self._ids_turn % len(ids)]
         self._ids_turn += 1
+        self._asked = ident
         return dxl.ping2(ident) if self.protocol == "dynamixel2" else dxl.ping1(ident)
 
     def query_line_bytes(self) -> int:
@@ -134,13 +152,23 @@ class Verifier:
         """Reply bytes that arrived; raises ``ControllerError`` when one reports an error."""
         if data:
             if self._reader is not None:
-                for status in self._reader.feed(data):
+                statuses = self._reader.feed(data)
+                if self._reader.junk or self._reader.bad:
+                    what = "bytes outside any status packet" if self._reader.junk else \
+                        "a status packet with a bad CRC" if self.protocol == "dynamixel2" else \
+                        "a status packet with a bad checksum"
+                    raise ControllerError(f"the controller sent {what} ({self._reader.last_bad.hex(' ')}): "
+                                          f"not a Dynamixel {self.protocol[-1]}.0 status")
+                for status in statuses:
                     self._status(status)
             else:
                 self._buf += data
                 while len(self._buf) >= 2 and self._pending_since is not None:
                     reply, self._buf = bytes(self._buf[:2]), self._buf[2:]
                     self._maestro(reply)
+                if self._buf:
+                    raise ControllerError(f"the controller sent {len(self._buf)} byte(s) nobody asked for "
+                                          f"({bytes(self._buf[:16]).hex(' ')}): not a Get Errors reply")
         if self._pending_since is not None and now - self._pending_since > self.timeout:
             what = "Get Errors" if self.protocol in ("maestro", "pololu") else "a Ping"
             raise ControllerError(f"the controller did not answer {what} within {self.timeout:g} s "
@@ -152,11 +180,24 @@ class Verifier:
         self.replies += 1
         self._pending_since = None
         register = maestro.parse_errors(reply)
+        if register >> (max(maestro.ERROR_BITS) + 1):
+            raise ControllerError(f"the reply {reply.hex(' ')} is not a Get Errors register (bits above "
+                                  f"{max(maestro.ERROR_BITS)} are set): is this a Maestro?")
         if register:
             names = ", ".join(maestro.error_names(register)) or "unknown bits"
             raise ControllerError(f"the Maestro reports errors: {names} (error register 0x{register:04X})")
 
     def _status(self, status: object) -> None:
+        ident = status.id  # type: ignore[attr-defined]
+        if self._pending_since is None:
+            raise ControllerError(f"a status packet from ID {ident} that nobody asked for")
+        if ident != self._asked:
+            raise ControllerError(f"a Ping of servo ID {self._asked} was answered by ID {ident}")
+        want = 3 if self.protocol == "dynamixel2" else 0  # model number (2) + firmware (1); 1.0: none
+        got = len(status.params)  # type: ignore[attr-defined]
+        if got != want:
+            raise ControllerError(f"servo ID {ident} answered a Ping with {got} parameter byte(s), "
+                                  f"not {want}: not a Ping status")
         self.replies += 1
         self._pending_since = None
         error = status.error  # type: ignore[attr-defined]
@@ -172,13 +213,15 @@ class Verifier:
 
 
 def bus_exchange(transport: object, packet: bytes, protocol: str, timeout: float = 0.1) -> object | None:
-    """Send one instruction to one servo and return its parsed status packet (None: no answer)."""
+    """Send one instruction to one servo and return its status packet: a whole one, good CRC or
+    checksum, from the servo addressed (None: no such answer within ``timeout`` s)."""
     reader = StatusReader(protocol)
+    ident = packet[4] if protocol == "dynamixel2" else packet[2]
     transport.write(packet)  # type: ignore[attr-defined]
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        got = reader.feed(transport.read_available())  # type: ignore[attr-defined]
-        if got:
-            return got[0]
+        for status in reader.feed(transport.read_available()):  # type: ignore[attr-defined]
+            if status.id == ident:  # type: ignore[attr-defined]
+                return status
         time.sleep(0.0005)
     return None
