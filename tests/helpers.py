@@ -103,3 +103,66 @@ controller:
   torque_after: "{torque_after}"
 home: [0, 0, 0, 0]
 """
+
+
+class FakeClock:
+    """A monotonic clock that moves only when slept on (and ``tick`` s per reading, so that a loop
+    polling it always gets past a deadline): pass ``clock`` and ``sleep`` to ``run_stream`` and no
+    result depends on how busy the machine is."""
+
+    def __init__(self, start: float = 1000.0, tick: float = 1e-5) -> None:
+        self.now = start
+        self.tick = tick
+
+    def clock(self) -> float:
+        self.now += self.tick
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        assert seconds >= 0
+        self.now += seconds
+
+
+class ThreadEmulator:
+    """``gaitc emulate``'s controller on a fresh pty, served by a thread of the test process, so a test
+    can watch what it has received (``controller.stats``) while another process streams to ``port``."""
+
+    def __init__(self, protocol: str, profile: Profile | None = None, faults: tuple[str, ...] = ()) -> None:
+        import threading
+
+        from gaitc.emulate.controller import Fault, VirtualController
+        from gaitc.emulate.server import serve
+
+        self.controller = VirtualController(protocol, profile, faults=tuple(Fault.parse(f) for f in faults))
+        self.stop_list: list[str] = []
+        self.port = ""
+        self.session = None
+        ready = threading.Event()
+
+        def on_ready(path: str) -> None:
+            self.port = path
+            ready.set()
+
+        def run() -> None:
+            self.session = serve(self.controller, on_ready=on_ready, stop=self.stop_list)
+
+        self.thread = threading.Thread(target=run, daemon=True)
+        self.thread.start()
+        assert ready.wait(20), "the emulator thread did not start"
+
+    def wait_for(self, condition, what: str, timeout: float = 30.0) -> None:
+        """Poll ``condition()`` until true; ``timeout`` is a generous bound, not a measurement."""
+        import time
+
+        end = time.monotonic() + timeout
+        while not condition():
+            assert time.monotonic() < end, f"waited {timeout:g} s for {what}"
+            time.sleep(0.01)
+
+    def stop(self) -> None:
+        self.stop_list.append("test")
+        self.thread.join(20)
+        assert not self.thread.is_alive()
+
+    def rows(self) -> list[tuple[float, int, int, int]]:
+        return [(e.t, e.channel, e.value, e.frame) for e in self.controller.events]

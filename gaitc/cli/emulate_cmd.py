@@ -2,7 +2,7 @@
 
 It prints the pty's path first (``{"port": ...}`` with ``--json``), then decodes every byte a host
 sends as the real controller would, checks every target against the profile's servo ranges, answers
-where the device answers, and when it stops (Ctrl-C, SIGTERM, ``--frames``, ``--seconds`` or a
+where the device answers, and when it stops (Ctrl-C, SIGTERM, SIGHUP, SIGQUIT, ``--frames``, ``--seconds`` or a
 ``close`` fault) writes the record (``--record``) and a summary. A clean stop exits 0; the summary
 says whether anything was wrong (checksum errors, malformed packets, out-of-range targets).
 """
@@ -17,6 +17,7 @@ import click
 
 from gaitc.cli.common import Quantity
 
+MAX_SECONDS = 1e6  # s (11.6 days): beyond this, leave --seconds out and stop it with Ctrl-C
 _PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
 
 
@@ -30,10 +31,10 @@ _PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel
               help="Write every target received (time_s, channel, value, frame) to FILE (.csv or .json).")
 @click.option("--json", "as_json", is_flag=True, help="Print the port and the summary as JSON lines.")
 @click.option("--frames", type=click.IntRange(min=1), metavar="N", help="Stop after N whole frames.")
-@click.option("--seconds", type=Quantity("time"), metavar="S", help="Stop after S seconds.")
+@click.option("--seconds", type=Quantity("time"), metavar="S", help="Stop after S seconds (at most 1e6).")
 @click.option("--fault", "faults", multiple=True, metavar="SPEC",
               help="Misbehave for tests: error-after N[:CODE], close-after N, stall, stall-after N, "
-                   "silent (repeatable).")
+                   "silent, zeros (every kind takes -after N; repeatable).")
 @click.option("--link", type=click.Path(dir_okay=False, path_type=Path), metavar="PATH",
               help="Also make a symlink to the pty at PATH (removed when the emulator stops).")
 @click.option("--model", type=click.Choice(["micro6", "mini12", "mini18", "mini24"]),
@@ -55,8 +56,8 @@ def command(protocol: str, profile: str | None, record: Path | None, as_json: bo
         from gaitc.profile import load_profile
 
         prof = load_profile(profile)
-    if seconds is not None and not seconds > 0:
-        raise InputError(f"--seconds must be > 0, got {seconds:g}")
+    if seconds is not None and not 0 < seconds <= MAX_SECONDS:
+        raise InputError(f"--seconds: must be more than 0 s and at most {MAX_SECONDS:g} s, got {seconds:g} s")
     if record is not None:
         from gaitc.fileio import check_output
 

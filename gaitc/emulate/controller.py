@@ -48,17 +48,20 @@ class Fault:
     close:  close the port, as if the controller were unplugged
     stall:  stop reading, so the host's writes block and time out
     silent: never reply (a host waiting for a status packet or Get Errors times out)
+    zeros:  answer every byte received with a 0x00 byte instead of the device's replies (a device
+            that does not speak the protocol; a host that takes its bytes for replies is fooled)
     """
 
     kind: str
     after: int = 0
     code: int | None = None
 
-    KINDS = ("error", "close", "stall", "silent")
+    KINDS = ("error", "close", "stall", "silent", "zeros")
 
     @classmethod
     def parse(cls, text: str) -> Fault:
-        """``error-after N[:CODE]``, ``close-after N``, ``stall``, ``stall-after N``, ``silent``."""
+        """``error-after N[:CODE]``, ``close-after N``, ``stall``, ``stall-after N``, ``silent``, ``zeros``
+        (every kind takes ``-after N``)."""
         spec = text.strip().lower()
         code = None
         if ":" in spec:
@@ -66,13 +69,15 @@ class Fault:
             try:
                 code = int(code_text, 0)
             except ValueError:
-                raise InputError(f"fault {text!r}: error code {code_text!r} is not a number") from None
+                raise InputError(f"--fault {text!r}: error code {code_text!r} is not a number") from None
         kind, _, after = spec.partition("-after")
         if kind not in cls.KINDS:
-            raise InputError(f"unknown fault {text!r}{did_you_mean(kind, cls.KINDS)}; "
-                             "expected error-after N[:CODE], close-after N, stall[-after N] or silent")
+            raise InputError(f"--fault: unknown fault {text!r}{did_you_mean(kind, cls.KINDS)}; "
+                             "expected error-after N[:CODE], close-after N, stall[-after N], silent or zeros")
         if _ and not after.strip().isdigit():
-            raise InputError(f"fault {text!r}: expected a frame count after '-after'")
+            raise InputError(f"--fault {text!r}: expected a frame count after '-after'")
+        if code is not None and kind != "error":
+            raise InputError(f"--fault {text!r}: only error-after takes a :CODE")
         return cls(kind, int(after) if after.strip() else 0, code)
 
 
@@ -178,6 +183,8 @@ class VirtualController:
         self.crc = crc if crc is not None else bool(ctrl.crc) if ctrl else False
         self.device = device if device is not None else ctrl.device if ctrl else 12
         self.faults = faults
+        for f in faults:
+            self._check_code(f)
         self.stats = Stats()
         self.events: list[Event] = []
         self.out_of_range: list[dict] = []
@@ -218,6 +225,18 @@ class VirtualController:
             self.torque = dict.fromkeys(ids, False)
             self.table: dict[int, dict[int, int]] = {i: {} for i in ids}
 
+    def _check_code(self, fault: Fault) -> None:
+        """An error code must fit where it goes: the Maestro's 16-bit error register (bits 0-8 are
+        documented), a Dynamixel status error byte; 0 would be no error at all."""
+        if fault.code is None:
+            return
+        top = 0xFFFF if self.protocol in ("maestro", "pololu") else 0xFF if self.protocol.startswith("dyna") else 0
+        if not top:
+            raise InputError(f"--fault error-after: {self.protocol} has no error report to inject a code into")
+        if not 1 <= fault.code <= top:
+            raise InputError(f"--fault error-after {fault.after}:{fault.code}: the {self.protocol} error code must "
+                             f"be 1 to 0x{top:X}")
+
     def _fault(self, kind: str) -> Fault | None:
         for f in self.faults:
             if f.kind == kind and self.stats.frames >= f.after:
@@ -241,6 +260,8 @@ class VirtualController:
                 break
             if self._fault("stall"):
                 self.stalled = True
+        if self._fault("zeros") and not self.closed:
+            return bytes(len(data))
         return bytes(reply)
 
     def _handle(self, pkt: d.Packet, t: float) -> bytes:

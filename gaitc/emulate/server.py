@@ -3,8 +3,9 @@
 ``serve`` opens a pty pair (``os.openpty``, slave in raw mode), reports the slave's path (that is
 the "serial port" a host opens), and passes every byte the host writes to the controller, writing
 back its replies. It keeps its own handle on the slave, so a host may open and close the port as
-often as it likes. It stops on SIGINT/SIGTERM, on a frame or time limit, or when a ``close`` fault
-fires (it then closes the pty, which a host sees as an unplugged adapter: EIO on its next write).
+often as it likes. It stops on a stop signal (SIGINT, SIGTERM, SIGHUP, SIGQUIT), on a frame or time
+limit, or when a ``close`` fault fires (it then closes the pty, which a host sees as an unplugged
+adapter: EIO on its next write).
 
 A pty has no baud rate: bytes arrive as fast as the host writes them. Replies are sent at once (a
 real Dynamixel waits its Return Delay Time, 500 us by default).
@@ -47,15 +48,18 @@ def _make_link(link: Path, target: str) -> None:
 
 @contextlib.contextmanager
 def stop_signals() -> Iterator[list[str]]:
-    """SIGINT/SIGTERM append their name to the yielded list instead of killing the process, until
-    the block ends (so a signal that comes while the record is being written changes nothing)."""
+    """The stop signals (``gaitc.stream.signals.STOP_SIGNALS``: SIGINT, SIGTERM, SIGHUP, SIGQUIT) append
+    their name to the yielded list instead of killing the process, until the block ends (so a signal
+    that comes while the record is being written changes nothing)."""
+    from gaitc.stream.signals import STOP_SIGNALS
+
     stop: list[str] = []
 
     def on_signal(signum: int, _frame: object) -> None:
         stop.append(signal.Signals(signum).name)
 
     old = {}
-    for s in (signal.SIGINT, signal.SIGTERM):
+    for s in STOP_SIGNALS:
         with contextlib.suppress(ValueError):  # not the main thread (in-process tests): no handlers
             old[s] = signal.signal(s, on_signal)
     try:
@@ -81,7 +85,7 @@ def serve(
     frames:   stop once the controller has counted this many whole frames
     seconds:  stop after this long (from the start)
     link:     also make a symlink to the pty at this path (removed at the end)
-    stop:     a list that signal handlers append to (``stop_signals``); None: handle SIGINT/SIGTERM
+    stop:     a list that signal handlers append to (``stop_signals``); None: handle the stop signals
               only while serving
     """
     if stop is None:

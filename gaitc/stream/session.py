@@ -308,7 +308,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
             verifier.wait_reply(transport, clock)
     except (Stopped, WriteCancelled, KeyboardInterrupt, HardwareError) as exc:
         outcome, code, message = _classify(exc, getattr(stop, "signal", None))
-        cut = isinstance(exc, WriteCancelled) and exc.sent > 0
+        cut = isinstance(exc, WriteCancelled) and exc.blocked
         aborted = isinstance(exc, Abort) and exc.second
         if cut:
             message += f" during a blocked write ({exc.sent} of {exc.size} bytes went out)"

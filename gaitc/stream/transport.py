@@ -38,11 +38,13 @@ BAUD_RANGE = (110, 4_500_000)  # the standard rates: 110 baud up to Dynamixel X'
 
 
 class WriteCancelled(Exception):
-    """A write was ended by ``cancel_write`` (a stop signal); ``sent`` of ``size`` bytes went out."""
+    """A write was ended by ``cancel_write`` (a stop signal); ``sent`` of ``size`` bytes went out.
+    ``blocked``: the line had stopped taking bytes (else the cancel came before the write began)."""
 
-    def __init__(self, sent: int, size: int) -> None:
+    def __init__(self, sent: int, size: int, blocked: bool = False) -> None:
         self.sent = sent
         self.size = size
+        self.blocked = blocked
         super().__init__(f"write cancelled after {sent} of {size} bytes")
 
 
@@ -168,7 +170,7 @@ class SerialTransport:
             self._writing = False
         if n is not None and n != len(data):
             if self.cancelled:
-                raise WriteCancelled(n, len(data))
+                raise WriteCancelled(n, len(data), blocked=True)
             raise TransportError("timeout", f"write timeout on {self.name}: {n} of {len(data)} bytes went out")
 
     def _write_fd(self, data: bytes) -> None:
@@ -187,7 +189,7 @@ class SerialTransport:
             if sent >= size:
                 return
             if self.cancelled:
-                raise WriteCancelled(sent, size)
+                raise WriteCancelled(sent, size, blocked=True)
             now = time.monotonic()
             deadline = now + self.write_timeout if deadline is None else deadline
             if now >= deadline:
