@@ -166,7 +166,7 @@ class Verifier:
                 while len(self._buf) >= 2 and self._pending_since is not None:
                     reply, self._buf = bytes(self._buf[:2]), self._buf[2:]
                     self._maestro(reply)
-                if self._buf:
+                if self._buf and self._pending_since is None:
                     raise ControllerError(f"the controller sent {len(self._buf)} byte(s) nobody asked for "
                                           f"({bytes(self._buf[:16]).hex(' ')}): not a Get Errors reply")
         if self._pending_since is not None and now - self._pending_since > self.timeout:
