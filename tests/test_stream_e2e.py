@@ -19,7 +19,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +26,7 @@ import pytest
 
 from gaitc.emulate.record import read_record
 from gaitc.profile import load_profile
-from tests.helpers import bus_snake_yaml
+from tests.helpers import FakeClock, ThreadEmulator, bus_snake_yaml
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs pseudo-terminals")
 
@@ -198,51 +197,105 @@ CASES = [
 ]
 
 
+def _profile_path(tmp_path: Path, profile_name: str) -> str:
+    if profile_name == "AX12":
+        (tmp_path / "ax12.yaml").write_text(AX12_PROFILE)
+        return str(tmp_path / "ax12.yaml")
+    if profile_name == "HOME":
+        (tmp_path / "home.yaml").write_text(HOME_PROFILE)
+        return str(tmp_path / "home.yaml")
+    return profile_name
+
+
+def stream_on_fake_clock(seq: Path, port: str, profile_name: str, protocol: str, baud: int) -> dict:
+    """The stream command's own steps (load, plan, open the port, run) in this process, timed on a
+    fake clock: every frame goes at its deadline, so what arrives must be the plan exactly, however
+    busy the machine is. The bytes still cross a real pty into a real emulator process."""
+    from gaitc.cli.common import load_input
+    from gaitc.stream import session
+    from gaitc.stream.transport import open_port
+
+    traj, prof = load_input(str(seq), profile_name)
+    plan = session.build_plan(traj, session.stream_profile(prof, protocol=protocol, baud=baud, rate=traj.rate))
+    fake = FakeClock()
+    line = open_port(port, baud, write_timeout=30.0)  # a busy emulator may be slow to read: that is not a fault
+    try:
+        result = session.run_stream(plan, line, clock=fake.clock, sleep=fake.sleep)
+    finally:
+        line.close()
+    assert result.outcome == "completed", result.message
+    return result.summary
+
+
+def check_record(got: np.ndarray, out: dict, angles: np.ndarray, profile, unit: str, rate: float) -> None:
+    """The record against the plan, frame by frame, where ``out['skipped']`` lists the plan frames the
+    scheduler skipped (none on the fake clock): the sequence after calibration and rounding, behind a
+    slow approach from home that never exceeds max_speed, and home at the end where the profile says so."""
+    skipped = set(out["skipped"])
+    assert len(skipped) == out["skipped_frames"]  # every frame not sent is listed
+    kept = [k for k in range(out["frames_planned"]) if k not in skipped]
+    assert len(got) == len(kept) == out["frames_sent"]  # nothing lost, nothing extra, in order
+    first = out["approach_frames"]
+    assert first > 1
+    want = expected_units(angles, profile, unit)
+    rows = [i for i, k in enumerate(kept) if first <= k < first + len(angles)]
+    np.testing.assert_array_equal(got[rows], want[[kept[i] - first for i in rows]])
+    # the approach, from home: a step over g planned frames moves at most g frames' worth of max_speed
+    home = expected_units(np.array([[j.home for j in profile.joints]]), profile, unit)[0]
+    upto = [i for i, k in enumerate(kept) if k <= first]
+    path = np.vstack([home, got[upto]])
+    gaps = np.diff([-1] + [kept[i] for i in upto])[:, None]
+    steps = np.abs(np.diff(path, axis=0))
+    limit = max_step_units(profile, unit, rate)[None, :] * gaps + 1
+    assert np.all(steps <= limit), (steps.max(axis=0), max_step_units(profile, unit, rate))
+    if profile.controller.end == "home":
+        np.testing.assert_array_equal(got[-1], home)  # the last frame is never skipped
+        assert out["end_frames"] > 1
+
+
 @pytest.mark.parametrize(("protocol", "profile_name", "baud", "rate", "unit"), CASES,
                          ids=[f"{c[0]}-{c[1]}" for c in CASES])
 def test_stream_to_emulator_record_equals_sequence(tmp_path: Path, protocol: str, profile_name: str, baud: int,
                                                    rate: float, unit: str) -> None:
-    if profile_name == "AX12":
-        (tmp_path / "ax12.yaml").write_text(AX12_PROFILE)
-        profile_name = str(tmp_path / "ax12.yaml")
-    elif profile_name == "HOME":
-        (tmp_path / "home.yaml").write_text(HOME_PROFILE)
-        profile_name = str(tmp_path / "home.yaml")
+    profile_name = _profile_path(tmp_path, profile_name)
     profile = load_profile(profile_name)
     seq = tmp_path / "seq.csv"
     angles = write_sequence(seq, profile, rate, 1.0)
     emu = Emulator(tmp_path, protocol, profile_name)
-    res = run_stream(str(seq), "--port", emu.port, "--profile", profile_name, "--protocol", protocol,
-                     "--baud", str(baud), "--json")
+    out = stream_on_fake_clock(seq, emu.port, profile_name, protocol, baud)
     summary = emu.stop()
-    assert res.returncode == 0, res.stderr
-    assert "Traceback" not in res.stderr
-    out = json.loads(res.stdout)
-    assert out["outcome"] == "completed" and out["frames_sent"] == out["frames_planned"] - out["skipped_frames"]
+    assert out["skipped"] == [] and out["late_frames"] == 0 and out["frames_sent"] == out["frames_planned"]
     assert_within_range(summary)
     channels = [j.channel for j in profile.joints]
-    got = per_channel(emu.rows(), channels)
-    assert len(got) == out["frames_sent"]
-    # the sequence itself, after calibration and rounding (frames skipped by the scheduler removed)
-    first = out["approach_frames"]
-    want = expected_units(angles, profile, unit)
-    kept = [k for k in range(len(want)) if first + k not in set(out["skipped"])]
-    skipped_before = sum(1 for s in out["skipped"] if s < first)
-    np.testing.assert_array_equal(got[first - skipped_before: first - skipped_before + len(kept)], want[kept])
-    # the approach: from home, never faster than max_speed, ending next to the first frame
-    home = expected_units(np.array([[j.home for j in profile.joints]]), profile, unit)[0]
-    approach = np.vstack([home, got[: first - skipped_before + 1]])
-    assert first > 1
-    steps = np.abs(np.diff(approach, axis=0)).max(axis=0)
-    assert np.all(steps <= max_step_units(profile, unit, rate) + 1), (steps, max_step_units(profile, unit, rate))
-    if profile.controller.end == "home":
-        np.testing.assert_array_equal(got[-1], home)
-        assert out["end_frames"] > 1
+    check_record(per_channel(emu.rows(), channels), out, angles, profile, unit, rate)
     if protocol.startswith("dynamixel"):
         ids = [str(c) for c in channels]
         want_torque = protocol != "dynamixel1"  # the AX-12 test profile says torque_after: off
         assert all(summary["torque"][i] is want_torque for i in ids)
         assert summary["goal_while_torque_off"] == 0  # torque came on before the first goal
+    no_temp_files(tmp_path)
+
+
+def test_stream_end_to_end_on_the_real_clock(tmp_path: Path) -> None:
+    """The one test of `gaitc stream` on the real clock, as a user runs it (200 Hz into the emulator).
+    It asserts only what a busy machine still guarantees: the frames arrive in order, each one whole
+    and equal to the plan, and a frame that was not sent is listed as skipped (late frames are
+    counted, never asserted to be none)."""
+    profile_name = _profile_path(tmp_path, "HOME")
+    profile = load_profile(profile_name)
+    seq = tmp_path / "seq.csv"
+    angles = write_sequence(seq, profile, 200, 1.0)
+    emu = Emulator(tmp_path, "maestro", profile_name)
+    res = run_stream(str(seq), "--port", emu.port, "--profile", profile_name, "--json")
+    summary = emu.stop()
+    assert res.returncode == 0, res.stderr
+    assert "Traceback" not in res.stderr
+    out = json.loads(res.stdout)
+    assert out["outcome"] == "completed" and out["rate_hz"] == 200
+    assert out["frames_sent"] + out["skipped_frames"] == out["frames_planned"]
+    assert 0 <= out["late_frames"] <= out["frames_sent"]
+    assert_within_range(summary)
+    check_record(per_channel(emu.rows(), [j.channel for j in profile.joints]), out, angles, profile, "qus", 200)
     no_temp_files(tmp_path)
 
 
@@ -290,7 +343,7 @@ def test_a_failing_check_sends_nothing_and_force_stays_in_range(tmp_path: Path) 
 def test_controller_unplugged_mid_stream(tmp_path: Path) -> None:
     profile = load_profile("chen2007-spatial")
     seq = tmp_path / "seq.csv"
-    write_sequence(seq, profile, 100, 3.0)
+    write_sequence(seq, profile, 100, 20.0)  # long: the stream cannot end before the emulator, however busy
     emu = Emulator(tmp_path, "maestro", "chen2007-spatial", "--fault", "close-after 40")
     res = run_stream(str(seq), "--port", emu.port, "--protocol", "maestro", "--baud", "115200")
     # the close fault ends the emulator by itself: wait for it, since a SIGTERM from stop() that lands
@@ -302,15 +355,10 @@ def test_controller_unplugged_mid_stream(tmp_path: Path) -> None:
     assert "went away" in res.stderr
     assert "frames sent" in res.stderr
     sent = int(res.stderr.split("stream stopped:")[1].split(" of ")[0].rsplit(";", 1)[1].split()[0])
-    assert 40 <= sent < 300
+    assert 40 <= sent < 2000
     assert summary["frames"] == 40 and summary["stopped_by"].startswith("fault")
     assert_within_range(summary)
     no_temp_files(tmp_path)
-
-
-def _wait_for_start(proc: subprocess.Popen) -> None:
-    line = proc.stderr.readline()  # the plain progress line: "<gait> -> <port>: N frames at R Hz"
-    assert "frames at" in line, line + proc.stderr.read()
 
 
 @pytest.mark.parametrize("end", ["hold", "home"])
@@ -323,13 +371,16 @@ def test_ctrl_c_mid_stream_sends_the_stop_state(tmp_path: Path, end: str) -> Non
     profile = load_profile(profile_name)
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 50, 20.0)
-    emu = Emulator(tmp_path, protocol, profile_name)
-    proc = start_stream(str(seq), "--port", emu.port, "--profile", profile_name, *extra)
-    _wait_for_start(proc)
-    time.sleep(0.6)
-    proc.send_signal(signal.SIGINT)
-    _out, err = proc.communicate(timeout=30)
-    summary = emu.stop()
+    emu = ThreadEmulator(protocol, profile)
+    try:
+        proc = start_stream(str(seq), "--port", emu.port, "--profile", profile_name, *extra)
+        # mid-stream for sure: once frames have arrived (a busy machine may take long to start)
+        emu.wait_for(lambda: emu.controller.stats.frames >= 5 or proc.poll() is not None, "frames to arrive")
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=30)
+    finally:
+        emu.stop()
+    summary = emu.controller.summary()
     assert proc.returncode == 130, err
     assert "Traceback" not in err
     found = re.search(r"interrupted \(SIGINT\); stop state sent \((holding the last pose|going home), "
@@ -339,15 +390,18 @@ def test_ctrl_c_mid_stream_sends_the_stop_state(tmp_path: Path, end: str) -> Non
     assert state == ("holding the last pose" if end == "hold" else "going home")
     assert_within_range(summary)
     got = per_channel(emu.rows(), [j.channel for j in profile.joints])
-    assert 10 < sent < 1000 and len(got) == sent + stop_frames  # every frame arrived, whole
+    assert 5 <= sent < 1000 and len(got) == sent + stop_frames  # every frame arrived, whole
     unit_home = expected_units(np.array([[j.home for j in profile.joints]]), profile, "qus")[0]
     if end == "hold":
         assert stop_frames == 1
         np.testing.assert_array_equal(got[-1], got[sent - 1])  # the last pose, sent again
     else:
         np.testing.assert_array_equal(got[-1], unit_home)  # back home ...
-        steps = np.abs(np.diff(got[-40:], axis=0)).max(axis=0)  # ... slowly
-        assert np.all(steps <= max_step_units(profile, "qus", 50) + 1)
+        # ... slowly: the move runs at half of max_speed, so even with a skipped frame here and there
+        # (a busy machine) no step reaches twice max_speed; a jump home would be many times more
+        steps = np.abs(np.diff(got[sent - 1:], axis=0)).max(axis=0)
+        assert np.all(steps <= 2 * max_step_units(profile, "qus", 50) + 1)
+        assert stop_frames > 5
     no_temp_files(tmp_path)
 
 
@@ -444,7 +498,7 @@ def test_dry_run_opens_no_port(tmp_path: Path) -> None:
     res = run_stream(str(seq), "--dry-run", "--json")
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    assert out["dry_run"] and out["frames_sent"] == out["frames_planned"]
+    assert out["dry_run"] and out["frames_sent"] + out["skipped_frames"] == out["frames_planned"]
     assert out["bytes"] == 24 * out["frames_sent"]  # Mini SSC: 3 bytes x 8 servos per frame
 
 

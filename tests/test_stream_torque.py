@@ -10,10 +10,8 @@ recording transport; the end-to-end ones stream into ``gaitc emulate`` over a pt
 from __future__ import annotations
 
 import io
-import json
 import re
 import signal
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,15 +22,15 @@ from gaitc.profile import load_profile
 from gaitc.stream import safety, session
 from gaitc.stream.progress import Progress
 from gaitc.stream.transport import TransportError
-from tests.helpers import bus_snake_yaml, trajectory_of, with_controller
+from tests.helpers import FakeClock, ThreadEmulator, bus_snake_yaml, trajectory_of, with_controller
 from tests.test_stream_e2e import (
     Emulator,
     assert_within_range,
     expected_units,
     no_temp_files,
     per_channel,
-    run_stream,
     start_stream,
+    stream_on_fake_clock,
     write_sequence,
 )
 
@@ -93,6 +91,12 @@ class Recorder:
         pass
 
 
+def fake_clock() -> dict:
+    """run_stream's clock and sleep, faked: the frames go at their deadlines however busy the machine."""
+    fake = FakeClock()
+    return {"clock": fake.clock, "sleep": fake.sleep}
+
+
 def _plan(profile, frames: int = 12, rate: float = 200.0):
     angles = np.tile(np.linspace(0.05, 0.2, len(profile.joints)), (frames, 1))
     return session.build_plan(trajectory_of(profile, angles, rate), profile)
@@ -147,7 +151,7 @@ def test_lx16a_loads_before_the_first_frame_and_unloads_after_the_last(lx16a) ->
     profile, _ = lx16a()
     plan = _plan(profile)
     line = Recorder()
-    result = session.run_stream(plan, line)
+    result = session.run_stream(plan, line, **fake_clock())
     assert result.outcome == "completed", result.message
     assert line.writes[:4] == LOAD
     assert line.writes[4:-4] == plan.frames
@@ -159,7 +163,7 @@ def test_torque_after_on_leaves_the_lx16a_loaded(lx16a) -> None:
     profile, _ = lx16a(torque_after="on")
     plan = _plan(profile)
     line = Recorder()
-    assert session.run_stream(plan, line).outcome == "completed"
+    assert session.run_stream(plan, line, **fake_clock()).outcome == "completed"
     assert line.writes == LOAD + plan.frames
 
 
@@ -168,7 +172,7 @@ def test_lx16a_stop_state_then_unload(lx16a) -> None:
     plan = _plan(profile, frames=200)
     line = Recorder()
     polls = iter(range(10**6))
-    result = session.run_stream(plan, line, stop=lambda: next(polls) > 20)
+    result = session.run_stream(plan, line, stop=lambda: next(polls) > 20, **fake_clock())
     assert result.outcome == "interrupted" and result.exit_code == int(ExitCode.INTERRUPTED)
     sent = result.summary["last_frame_index"] + 1
     assert 0 < sent < len(plan.frames)
@@ -180,7 +184,7 @@ def test_a_vanished_port_gets_nothing_more(lx16a) -> None:
     profile, _ = lx16a()
     plan = _plan(profile, frames=50)
     line = Recorder(vanish_at=10)
-    result = session.run_stream(plan, line)
+    result = session.run_stream(plan, line, **fake_clock())
     assert result.outcome == "vanished"
     assert line.attempts == 11  # the failing write, and not one attempt after it
     assert not any(w in UNLOAD for w in line.writes)
@@ -191,7 +195,7 @@ def test_rc_controllers_switch_pulses_off_after_the_last_frame(spatial, protocol
     profile = with_controller(spatial, protocol=protocol, baud=115200, torque_after="off")
     plan = _plan(profile)
     line = Recorder()
-    result = session.run_stream(plan, line)
+    result = session.run_stream(plan, line, **fake_clock())
     assert result.outcome == "completed"
     off = safety.torque_packets(profile, False)
     assert line.writes == plan.frames + off
@@ -203,7 +207,8 @@ def test_mini_ssc_says_it_keeps_holding(spatial) -> None:
     plan = _plan(profile, rate=30.0)
     line = Recorder()
     out = io.StringIO()
-    result = session.run_stream(plan, line, progress=Progress("lines", len(plan.frames), 30.0, "", stream=out))
+    result = session.run_stream(plan, line, progress=Progress("lines", len(plan.frames), 30.0, "", stream=out),
+                                **fake_clock())
     assert result.outcome == "completed"
     assert line.writes == plan.frames  # nothing after the last frame
     assert "torque_after: off has no effect on mini-ssc" in out.getvalue()
@@ -219,10 +224,8 @@ def test_lx16a_stream_ends_unloaded(tmp_path: Path, lx16a) -> None:
     seq = tmp_path / "seq.csv"
     angles = write_sequence(seq, profile, 50, 1.0)
     emu = Emulator(tmp_path, "lx16a", path)
-    res = run_stream(str(seq), "--port", emu.port, "--profile", path, "--json")
+    out = stream_on_fake_clock(seq, emu.port, path, "lx16a", 115200)
     summary = emu.stop()
-    assert res.returncode == 0, res.stderr
-    out = json.loads(res.stdout)
     assert out["outcome"] == "completed" and out["torque_after"] == "off"
     assert_within_range(summary)
     assert summary["commands"]["load_or_unload_write"] == 8  # 4 loads, 4 unloads
@@ -240,14 +243,15 @@ def test_lx16a_ctrl_c_unloads_after_the_stop_state(tmp_path: Path, lx16a) -> Non
     profile, path = lx16a()
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 50, 20.0)
-    emu = Emulator(tmp_path, "lx16a", path)
-    proc = start_stream(str(seq), "--port", emu.port, "--profile", path)
-    line = proc.stderr.readline()
-    assert "frames at" in line, line + proc.stderr.read()
-    time.sleep(0.6)
-    proc.send_signal(signal.SIGINT)
-    _out, err = proc.communicate(timeout=30)
-    summary = emu.stop()
+    emu = ThreadEmulator("lx16a", profile)
+    try:
+        proc = start_stream(str(seq), "--port", emu.port, "--profile", path)
+        emu.wait_for(lambda: emu.controller.stats.frames >= 5 or proc.poll() is not None, "frames to arrive")
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=30)
+    finally:
+        emu.stop()
+    summary = emu.controller.summary()
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "torque could not be switched off" not in err
     found = re.search(r"stop state sent \(holding the last pose, (\d+) frame\(s\)\); (\d+) of \d+ frames sent", err)
@@ -271,12 +275,9 @@ def test_rc_stream_ends_with_pulses_off(tmp_path: Path, protocol: str) -> None:
     seq = tmp_path / "seq.csv"
     angles = write_sequence(seq, profile, 100, 1.0)
     emu = Emulator(tmp_path, protocol, str(profile_path))
-    res = run_stream(str(seq), "--port", emu.port, "--profile", str(profile_path), "--protocol", protocol,
-                     "--baud", "115200", "--json")
+    out = stream_on_fake_clock(seq, emu.port, str(profile_path), protocol, 115200)
     summary = emu.stop()
-    assert res.returncode == 0, res.stderr
-    out = json.loads(res.stdout)
-    assert out["outcome"] == "completed"
+    assert out["outcome"] == "completed" and not out["skipped"]
     assert_within_range(summary)  # the zeros are "off", never a target out of range
     assert summary["outputs_off"] == [j.channel for j in profile.joints]
     got = per_channel(emu.rows(), [j.channel for j in profile.joints])
