@@ -190,6 +190,36 @@ def test_a_stream_answered_by_zeros_fails(maestro) -> None:
     assert result.summary["frames_sent"] < 20  # found at the first look, not at the end
 
 
+def test_a_stream_with_real_replies_completes(maestro, dxl2) -> None:
+    angles = np.tile(np.linspace(0.05, 0.2, 8), (200, 1))
+    plan = session.build_plan(trajectory_of(maestro, angles, 50.0), maestro)
+    line = Answering(lambda data: b"\x00\x00" if data == b"\xa1" else b"")  # only Get Errors is answered
+    fake = FakeClock()
+    result = session.run_stream(plan, line, verify=True, clock=fake.clock, sleep=fake.sleep)
+    assert result.outcome == "completed", result.message
+    v = result.summary["verify"]
+    assert v["queries"] >= len(plan.frames) / 50 / 0.2 - 1 and v["replies"] == v["queries"]
+    # Dynamixel: Torque Enable and the start-pose read answered by the servo addressed, Pings by status
+    model = bytes.fromhex("06 04 26")
+
+    def servo(data: bytes) -> bytes:
+        if data[7] == 0x01:  # Ping
+            return status2(data[4], 0, model)
+        if data[7] == 0x02:  # Read Present Position: 2048 ticks = centre
+            return status2(data[4], 0, (2048).to_bytes(4, "little"))
+        if data[7] == 0x03:  # Write (Torque Enable)
+            return status2(data[4], 0, b"")
+        return b""  # Sync Write: broadcast, never answered
+
+    angles = np.tile(np.linspace(0.05, 0.2, len(dxl2.joints)), (100, 1))
+    plan = session.build_plan(trajectory_of(dxl2, angles, 50.0), dxl2)
+    fake = FakeClock()
+    result = session.run_stream(plan, Answering(servo), verify=True, clock=fake.clock, sleep=fake.sleep)
+    assert result.outcome == "completed", result.message
+    assert result.summary["start_from"] == "present position"
+    assert result.summary["verify"]["replies"] == result.summary["verify"]["queries"] >= 2
+
+
 def test_verify_against_an_emulator_that_answers_zeros(tmp_path: Path) -> None:
     profile = load_profile("chen2007-spatial")
     seq = tmp_path / "seq.csv"

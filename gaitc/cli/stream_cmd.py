@@ -100,6 +100,7 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
              f"angles are clamped to each servo's range ({plan.clamped} sample(s) clamped)")
     transport = NullTransport() if dry_run else open_port(port, sprof.controller.baud,
                                                           write_timeout=write_timeout)
+    interrupts.arm(transport.cancel_write)  # from here a signal stops safely, a blocked write at once
     scheduling = None
     if realtime:
         from gaitc.stream.schedule import try_realtime
@@ -110,7 +111,6 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
     description = f"{traj.provenance.gait or 'sequence'} -> {where}"
     progress = Progress(Progress.choose(as_json), len(plan.frames), plan.rate, description)
     try:
-        interrupts.arm(transport.cancel_write)  # from here a signal stops safely, a blocked write at once
         result = session.run_stream(plan, transport, verify=verify, progress=progress, stop=interrupts,
                                     dry_run=dry_run)
     finally:

@@ -305,7 +305,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
             if not verifier.pending:
                 transport.write(verifier.query_bytes())  # type: ignore[attr-defined]
                 verifier.sent(clock())
-            verifier.wait_reply(transport, clock)
+            verifier.wait_reply(transport, clock, sleep)
     except (Stopped, WriteCancelled, KeyboardInterrupt, HardwareError) as exc:
         outcome, code, message = _classify(exc, getattr(stop, "signal", None))
         cut = isinstance(exc, WriteCancelled) and exc.blocked

@@ -205,11 +205,12 @@ class Verifier:
             raise ControllerError(f"servo ID {status.id} reports: "  # type: ignore[attr-defined]
                                   f"{describe_dxl_error(self.protocol, error)}")
 
-    def wait_reply(self, transport: object, now_fn=time.perf_counter) -> None:
-        """Block until the pending reply has come (or ``timeout``): the last check of a stream."""
+    def wait_reply(self, transport: object, now_fn=time.perf_counter, sleep=time.sleep) -> None:
+        """Block until the pending reply has come (or ``timeout`` on ``now_fn``'s clock): the last
+        check of a stream."""
         while self._pending_since is not None:
             self.feed(transport.read_available(), now_fn())  # type: ignore[attr-defined]
-            time.sleep(0.0005)
+            sleep(0.0005)
 
 
 def bus_exchange(transport: object, packet: bytes, protocol: str, timeout: float = 0.1) -> object | None:
