@@ -22,6 +22,7 @@ pytestmark = pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs pseudo
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
 
+READ_BOUND = 20.0  # s: a generous bound on a reply (a read returns as soon as the bytes are there)
 FRAME = bytes.fromhex("84 00 70 2E 84 01 20 1F 84 02 40 3E 84 03 70 2E 84 04 70 2E 84 05 70 2E 84 06 70 2E "
                       "84 07 70 2E")  # 8 x Set Target: 6000, 4000, 8000, 6000, ...
 
@@ -44,7 +45,7 @@ def _finish(proc: subprocess.Popen) -> dict:
 def test_record_on_signal(tmp_path: Path, sig: signal.Signals) -> None:
     record = tmp_path / "rec.csv"
     proc, hello = _start("--protocol", "maestro", "--profile", "chen2007-spatial", "--record", str(record))
-    port = serial.serial_for_url(hello["port"], baudrate=115200, timeout=1)
+    port = serial.serial_for_url(hello["port"], baudrate=115200, timeout=READ_BOUND)
     port.write(FRAME * 3)
     port.write(b"\xa1")
     assert port.read(2) == b"\x00\x00"  # Get Errors: nothing wrong
@@ -75,22 +76,27 @@ def test_frames_limit_and_json_record(tmp_path: Path) -> None:
     assert doc["format"] == "gaitc-emulate-record/1" and len(doc["events"]) == 16
 
 
-def test_seconds_limit_and_link(tmp_path: Path) -> None:
+def test_link(tmp_path: Path) -> None:
     link = tmp_path / "ttyGAITC"
-    proc, hello = _start("--protocol", "dynamixel2", "--seconds", "1.0", "--link", str(link))
-    for _ in range(100):
-        if link.is_symlink():
-            break
-        time.sleep(0.01)
-    assert os.readlink(link) == hello["port"]
+    proc, hello = _start("--protocol", "dynamixel2", "--link", str(link))
+    assert os.readlink(link) == hello["port"]  # made before the port is announced
+    proc.send_signal(signal.SIGHUP)  # any stop signal is a clean stop
     summary = _finish(proc)
-    assert summary["stopped_by"].startswith("time limit")
+    assert summary["stopped_by"] == "SIGHUP"
     assert not link.exists() and not link.is_symlink()
+
+
+def test_seconds_limit() -> None:
+    t0 = time.monotonic()
+    proc, _ = _start("--protocol", "dynamixel2", "--seconds", "0.3")
+    summary = _finish(proc)
+    assert summary["stopped_by"] == "time limit (0.3 s)"
+    assert summary["seconds"] >= 0.3 and time.monotonic() - t0 >= 0.3
 
 
 def test_malformed_input_is_counted_not_fatal(tmp_path: Path) -> None:
     proc, hello = _start("--protocol", "dynamixel2", "--profile", "dynamixel-x-snake")
-    port = serial.serial_for_url(hello["port"], baudrate=1_000_000, timeout=1)
+    port = serial.serial_for_url(hello["port"], baudrate=1_000_000, timeout=READ_BOUND)
     port.write(b"\x00\x13garbage")
     ping_bad_crc = bytes.fromhex("FF FF FD 00 01 03 00 01 19 4F")
     port.write(ping_bad_crc)

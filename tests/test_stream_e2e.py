@@ -207,7 +207,8 @@ def _profile_path(tmp_path: Path, profile_name: str) -> str:
     return profile_name
 
 
-def stream_on_fake_clock(seq: Path, port: str, profile_name: str, protocol: str, baud: int) -> dict:
+def stream_on_fake_clock(seq: Path, port: str, profile_name: str, protocol: str, baud: int,
+                         force: bool = False) -> dict:
     """The stream command's own steps (load, plan, open the port, run) in this process, timed on a
     fake clock: every frame goes at its deadline, so what arrives must be the plan exactly, however
     busy the machine is. The bytes still cross a real pty into a real emulator process."""
@@ -216,7 +217,8 @@ def stream_on_fake_clock(seq: Path, port: str, profile_name: str, protocol: str,
     from gaitc.stream.transport import open_port
 
     traj, prof = load_input(str(seq), profile_name)
-    plan = session.build_plan(traj, session.stream_profile(prof, protocol=protocol, baud=baud, rate=traj.rate))
+    plan = session.build_plan(traj, session.stream_profile(prof, protocol=protocol, baud=baud, rate=traj.rate),
+                              force=force)
     fake = FakeClock()
     line = open_port(port, baud, write_timeout=30.0)  # a busy emulator may be slow to read: that is not a fault
     try:
@@ -324,13 +326,15 @@ def test_a_failing_check_sends_nothing_and_force_stays_in_range(tmp_path: Path) 
     assert res.returncode == 1, res.stderr
     assert "not streamed" in res.stderr
     assert refused.stop()["bytes"] == 0
-    emu = Emulator(tmp_path, "maestro", "chen2007-spatial")
-    forced = run_stream(str(seq), "--port", emu.port, "--protocol", "maestro", "--baud", "115200", "--force",
-                        "--json")
-    summary = emu.stop()
+    forced = run_stream(str(seq), "--dry-run", "--protocol", "maestro", "--baud", "115200", "--force", "--json")
     assert forced.returncode == 0, forced.stderr
     assert "--force" in forced.stderr and "FAILS THE CHECK" in forced.stderr
     assert json.loads(forced.stdout)["clamped_samples"] > 0
+    # what a forced stream sends, frame by frame (fake clock: no frame skipped, the peak included)
+    emu = Emulator(tmp_path, "maestro", "chen2007-spatial")
+    out = stream_on_fake_clock(seq, emu.port, "chen2007-spatial", "maestro", 115200, force=True)
+    summary = emu.stop()
+    assert out["forced"] and out["clamped_samples"] > 0 and out["frames_sent"] == out["frames_planned"]
     assert_within_range(summary)
     values = np.array([v for _, _, v, _ in emu.rows()])
     assert values.max() == 10000  # clamped onto the range end (2500 us), never past it
