@@ -204,6 +204,14 @@ def test_hostile_names_on_a_terminal_neither_break_rich_nor_reach_the_terminal(t
     assert "pwned" in out  # the name is shown, escaped
 
 
+def test_a_hostile_gait_name_in_the_stream_progress_on_a_terminal(tmp_path: Path) -> None:
+    gait = _hostile_gait(tmp_path, TERMINAL_NAME)
+    code, out = _run_on_terminal(["stream", str(gait), "--port", "loop://", "--dry-run"], tmp_path)
+    assert code == 0, out
+    assert "internal error" not in out and "MarkupError" not in out
+    _no_raw_controls(out)
+
+
 def test_hostile_names_in_error_messages_are_escaped(tmp_path: Path) -> None:
     gait = _hostile_gait(tmp_path, "ok")
     doc = yaml.safe_load(gait.read_text())

@@ -108,7 +108,9 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
         scheduling = try_realtime()
         _note(scheduling)
     where = "nowhere (dry run)" if dry_run else port
-    description = f"{traj.provenance.gait or 'sequence'} -> {where}"
+    from gaitc.cli.output import printable
+
+    description = f"{printable(traj.provenance.gait or 'sequence')} -> {where}"
     progress = Progress(Progress.choose(as_json), len(plan.frames), plan.rate, description)
     try:
         result = session.run_stream(plan, transport, verify=verify, progress=progress, stop=interrupts,

@@ -46,7 +46,9 @@ class Progress:
                                      TextColumn("left"), TimeRemainingColumn(), auto_refresh=False,
                                      transient=False)
             self._bar.start()
-            self._task = self._bar.add_task(self.description, total=self.total, live="")
+            from rich.markup import escape
+
+            self._task = self._bar.add_task(escape(self.description), total=self.total, live="")
         elif self.mode == "lines":
             print(f"{self.description}: {self.total} frames at {self.rate:g} Hz "
                   f"({self.total / self.rate:.1f} s)", file=self.stream, flush=True)
