@@ -224,6 +224,14 @@ def environment(draw: st.DrawFn) -> dict:
     return env
 
 
+# Names reach generated programs (Maestro script, C header), file headers and the terminal: any text
+# must stay a name there (issue 11 part 7), never become commands, code or markup.
+HOSTILE_NAMES = ("x\n0 0 servo 0 1 servo quit\n#", 'x */ __attribute__((constructor)) void f(void) { } /*',
+                 "[/]", "[bold]x[/bold]", "\x1b[2J", 'a"b\\c', "# 1 2 servo")
+gait_names = st.one_of(st.just("prop-gait"), st.sampled_from(HOSTILE_NAMES),
+                       st.text(st.characters(exclude_categories=("Cs",)), min_size=1, max_size=24))
+
+
 @dataclass(frozen=True)
 class Case:
     """One generated run: the gait document, its robot and how it is chosen, a target, ``--force``."""
@@ -268,7 +276,7 @@ def cases(draw: st.DrawFn, folder: str, profile_name: str, targets: tuple[str, .
         mode = draw(st.sampled_from(["doc", "option", "default"]))
     else:
         mode = draw(st.sampled_from(["doc", "option"]))
-    doc: dict[str, object] = {"gait": "prop-gait"}
+    doc: dict[str, object] = {"gait": draw(gait_names)}
     if mode == "doc":
         doc["profile"] = profile_name
     if draw(st.booleans()):

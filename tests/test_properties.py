@@ -254,10 +254,12 @@ def test_nothing_written_is_outside_a_servo_range(robots, profile, data):
         lo, hi = joint_limits(prof)
         wanted = np.clip(traj.angles, lo, hi)
         assert case.force or np.allclose(wanted, traj.angles, rtol=0, atol=ANGLE_TOL)
+        # a script may go home after the sequence (controller.end: home): those frames come last
+        assert len(values) == traj.samples or (case.target == "maestro-script" and len(values) > traj.samples)
         if tgt.unit == "rad":
             assert np.allclose(values, wanted, rtol=0, atol=1e-9)
         else:
-            assert_round_trip(values, prof, tgt.unit, wanted)
+            assert_round_trip(values[:traj.samples], prof, tgt.unit, wanted)
 
 
 def compile_in_process(case: gs.Case, gait: str, robots: str, options: tuple[str, ...]
