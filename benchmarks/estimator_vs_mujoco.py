@@ -1,11 +1,12 @@
 """The torque estimator against a physics engine (MuJoCo, through ``gaitc.sim``).
 
     python benchmarks/estimator_vs_mujoco.py [--all]
-    python benchmarks/estimator_vs_mujoco.py --matrix [--quick] [--half tuning|held-out]
+    python benchmarks/estimator_vs_mujoco.py --matrix [--quick] [--half tuning|held-out] [--cache DIR]
 
 ``--matrix``: the fidelity matrix of issue 12 (``MATRIX``, below): bodies and gaits the estimator
 was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 20 ms sustained
-peak), with the goal figures per case, per half and per gait family.
+peak), with the goal figures per case, per half and per gait family. ``--cache DIR`` keeps
+MuJoCo's side of each case (it does not depend on the estimator): a rerun then takes seconds.
 
 For each case: MuJoCo's sustained peak torque per joint (torque averaged over the same window
 the estimator uses, 20 ms or one sample), the estimator's (stick friction), and their ratio
@@ -245,22 +246,47 @@ class Outcome:
         return self.share >= 0.9 and LOW <= self.largest <= HIGH
 
 
-def run_case(case: Case) -> Outcome:
+def _simulated(case: Case, cache: Path | None) -> tuple[float, np.ndarray, int, float]:
+    """MuJoCo's side of a case: (servo strength used, sustained peaks (J,), saturated joints, CPU s).
+    With ``cache`` (a directory) the result is kept under a key of the case, the model's settings
+    and the mujoco version, so rerunning the matrix after an estimator change costs seconds."""
+    import hashlib
+    import json
+
+    import mujoco
+
     from gaitc.sim.mjcf import SimSettings
     from gaitc.sim.run import simulate
 
+    key = hashlib.sha256(repr((case, STRENGTHS, DURATION, RAMP, RATE, SimSettings(), mujoco.__version__))
+                         .encode()).hexdigest()[:16]
+    path = None if cache is None else cache / f"{key}.json"
+    if path is not None and path.exists():
+        d = json.loads(path.read_text())
+        return d["strength"], np.array(d["peak"]), d["saturated"], d["seconds"]
     t0 = time.process_time()
     for strength in STRENGTHS:  # stronger servos (and as much stiffer) until MuJoCo's never saturate
         profile = matrix_profile(case, strength)
         traj = matrix_trajectory(case, profile)
         sim = simulate(traj, profile, SimSettings(timestep=_timestep(profile)), estimate=False)
-        if not any(j.saturated for j in sim.joints):
+        saturated = sum(j.saturated for j in sim.joints)
+        if not saturated:
             break
-    seconds = time.process_time() - t0
+    out = (strength, np.array([j.peak_torque for j in sim.joints]), saturated, time.process_time() - t0)
+    if path is not None:
+        cache.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({"label": case.label, "strength": out[0], "peak": out[1].tolist(),
+                                    "saturated": out[2], "seconds": out[3]}))
+    return out
+
+
+def run_case(case: Case, cache: Path | None = None) -> Outcome:
+    strength, simulated, saturated, seconds = _simulated(case, cache)
+    profile = matrix_profile(case, strength)
+    traj = matrix_trajectory(case, profile)
     est = estimate(traj, profile, Environment.from_meta(traj.meta))
-    simulated = np.array([j.peak_torque for j in sim.joints])
     rated = simulated >= RATED * simulated.max()
-    return Outcome(case, simulated, est.peak_torque.copy(), rated, sum(j.saturated for j in sim.joints), seconds,
+    return Outcome(case, simulated, est.peak_torque.copy(), rated, saturated, seconds,
                    profile.joints[0].servo.stall_torque)
 
 
@@ -277,7 +303,7 @@ def _summary(rows: list[Outcome]) -> str:
             f"worst joint {worst:.2f}x")
 
 
-def matrix(quick: bool, half: str | None) -> None:
+def matrix(quick: bool, half: str | None, cache: Path | None = None) -> None:
     cases = matrix_cases()
     if half:
         cases = [c for c in cases if c.half == half]
@@ -289,7 +315,7 @@ def matrix(quick: bool, half: str | None) -> None:
     print("|---|---|---|---|---|---|---|---|---|")
     done = []
     for case in cases:
-        o = run_case(case)
+        o = run_case(case, cache)
         done.append(o)
         print(f"| {case.label} | {case.half} | {int(round(o.share * o.rated.sum()))} of {int(o.rated.sum())} | "
               f"{o.largest:.2f} | {o.worst:.2f} | {o.simulated.max():.2f} | {o.stall:.1f} | {o.saturated} | "
@@ -314,7 +340,8 @@ def main() -> None:
     args = sys.argv[1:]
     if "--matrix" in args:
         half = args[args.index("--half") + 1] if "--half" in args else None
-        matrix("--quick" in args, half)
+        cache = Path(args[args.index("--cache") + 1]) if "--cache" in args else None
+        matrix("--quick" in args, half, cache)
         return
     for case in CASES + (MORE if "--all" in args else []):
         run(*case)
