@@ -218,10 +218,12 @@ class _Bounded:
         self.file = file
         self.depth = 0
         self.open_anchors: set[str] = set()
+        self.aliased = False  # without aliases the composed size and depth are the built ones
 
     def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent):
+            self.aliased = True
             if event.anchor in self.open_anchors:
                 raise InputError(f"the alias *{event.anchor} lies inside its own anchor &{event.anchor} "
                                  "(a recursive structure)", _loc(self.file, event, ""))
@@ -423,6 +425,7 @@ def load_yaml_text(text: str, file: str) -> object:
         loader = _Loader(text, file)
         try:
             node = loader.get_single_node()
+            aliased = loader.aliased
         finally:
             loader.dispose()
     except yaml.MarkedYAMLError as exc:
@@ -441,7 +444,8 @@ def load_yaml_text(text: str, file: str) -> object:
         raise InputError(f"not valid YAML: {exc}", Location(file)) from None
     if node is None:
         raise InputError("the file is empty", Location(file))
-    _bound_expansion(node, file)
+    if aliased:
+        _bound_expansion(node, file)
     return _Builder(file).build(node, "")
 
 
