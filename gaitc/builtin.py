@@ -29,8 +29,7 @@ def names(kind: str) -> list[str]:
 def exists(path: Path) -> bool:
     """Whether anything stands at ``path``; a name the system cannot look up (a NUL byte, too long, a
     symlink loop) is an ``InputError`` naming it."""
-    shown = repr(str(path))[1:-1]
-    where = Location(shown if len(shown) <= 200 else f"{shown[:60]}...({len(shown)} characters)")
+    where = Location(repr(str(path))[1:-1] if "\x00" in str(path) else str(path))
     try:
         os.stat(path)
     except (FileNotFoundError, NotADirectoryError):
