@@ -107,7 +107,7 @@ def run_checks(
     findings += collisions
     findings += check_budget(profile, traj.rate, purpose, target)
     torques, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine,
-                                               progress=progress)
+                                      progress=progress)
     findings += dynamic
     required = (np.full(traj.samples, np.nan) if torques.required_friction is None
                 else np.asarray(torques.required_friction, dtype=float))
