@@ -89,7 +89,7 @@ def test_compiled_sequences_are_checked_as_they_are(tmp_path):
     assert doc["settings"]["profile"] == "chen2007-spatial" and doc["ok"] is True
     csv = tmp_path / "flap.csv"
     assert run_cli(["compile", "flapping", "-o", str(csv)])[0] == 0
-    code, out, _ = run_cli(["check", str(csv), "--json"])
+    code, out, _ = run_cli(["check", str(csv), "--profile", "chen2007-spatial", "--json"])  # a CSV names no robot
     assert code == 0 and json.loads(out)["settings"]["friction_source"] == "default"
 
 

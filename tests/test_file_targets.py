@@ -46,7 +46,7 @@ def test_hand_edited_sequences_are_checked(tmp_path):
 
     path = tmp_path / "s.csv"
     path.write_text("time_s,j1_rad\n0,0\n0.1,nope\n")
-    with pytest.raises(InputError, match=r"s\.csv:3:1.*'nope'"):
+    with pytest.raises(InputError, match=r"s\.csv:3:5: j1_rad: expected a number of radians, got 'nope'"):
         load_sequence(path)
     path.write_text("time_s,j1_rad\n0,0\n0.1,0\n0.5,0\n")
     with pytest.raises(InputError, match="evenly spaced"):

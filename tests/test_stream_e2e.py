@@ -310,7 +310,8 @@ def test_rate_the_line_cannot_carry_is_refused_before_sending(tmp_path: Path) ->
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 50, 0.5)
     emu = Emulator(tmp_path, "mini-ssc", "chen2007-spatial")
-    res = run_stream(str(seq), "--port", emu.port)  # Mini SSC, 8 servos, 9600 baud: 40 frames/s at most
+    # Mini SSC, 8 servos, 9600 baud: 40 frames/s at most
+    res = run_stream(str(seq), "--port", emu.port, "--profile", "chen2007-spatial")
     summary = emu.stop()
     assert res.returncode == 1
     assert "at most 40.00 frames/s" in res.stderr and "--rate 40" in res.stderr
@@ -322,11 +323,13 @@ def test_a_failing_check_sends_nothing_and_force_stays_in_range(tmp_path: Path) 
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 100, 0.6, amplitude=1.0, bias=0.8)  # yaw peaks at 1.8 rad > 90 deg
     refused = Emulator(tmp_path, "maestro", "chen2007-spatial")
-    res = run_stream(str(seq), "--port", refused.port, "--protocol", "maestro", "--baud", "115200")
+    res = run_stream(str(seq), "--port", refused.port, "--profile", "chen2007-spatial", "--protocol", "maestro",
+                     "--baud", "115200")
     assert res.returncode == 1, res.stderr
     assert "not streamed" in res.stderr
     assert refused.stop()["bytes"] == 0
-    forced = run_stream(str(seq), "--dry-run", "--protocol", "maestro", "--baud", "115200", "--force", "--json")
+    forced = run_stream(str(seq), "--dry-run", "--profile", "chen2007-spatial", "--protocol", "maestro", "--baud",
+                        "115200", "--force", "--json")
     assert forced.returncode == 0, forced.stderr
     assert "--force" in forced.stderr and "FAILS THE CHECK" in forced.stderr
     assert json.loads(forced.stdout)["clamped_samples"] > 0
@@ -349,7 +352,8 @@ def test_controller_unplugged_mid_stream(tmp_path: Path) -> None:
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 100, 20.0)  # long: the stream cannot end before the emulator, however busy
     emu = Emulator(tmp_path, "maestro", "chen2007-spatial", "--fault", "close-after 40")
-    res = run_stream(str(seq), "--port", emu.port, "--protocol", "maestro", "--baud", "115200")
+    res = run_stream(str(seq), "--port", emu.port, "--profile", "chen2007-spatial", "--protocol", "maestro",
+                     "--baud", "115200")
     # the close fault ends the emulator by itself: wait for it, since a SIGTERM from stop() that lands
     # after its handlers are restored (while the interpreter shuts down) would kill it
     emu.proc.wait(timeout=20)
@@ -451,7 +455,7 @@ def test_port_that_does_not_exist(tmp_path: Path) -> None:
     profile = load_profile("chen2007-spatial")
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 30, 0.5)
-    res = run_stream(str(seq), "--port", "/dev/ttyGAITC-NO-SUCH-PORT")
+    res = run_stream(str(seq), "--port", "/dev/ttyGAITC-NO-SUCH-PORT", "--profile", "chen2007-spatial")
     assert res.returncode == 3
     assert "does not exist" in res.stderr and "gaitc ports" in res.stderr
     assert "Traceback" not in res.stderr
@@ -466,7 +470,7 @@ def test_port_that_is_not_permitted(tmp_path: Path) -> None:
     try:
         if os.geteuid() != 0:
             os.chmod(path, 0)
-            res = run_stream(str(seq), "--port", path)
+            res = run_stream(str(seq), "--port", path, "--profile", "chen2007-spatial")
             code, err = res.returncode, res.stderr
         else:
             # root may open anything: load everything with a dry run, then drop to 'nobody' and open
@@ -479,8 +483,9 @@ def test_port_that_is_not_permitted(tmp_path: Path) -> None:
             script = (
                 "import os, sys, serial\n"
                 "from gaitc.cli import main\n"
-                "args = [sys.argv[1], '--port', sys.argv[2]]\n"
-                "try:\n    main(['stream', sys.argv[1], '--dry-run'])\nexcept SystemExit:\n    pass\n"
+                "args = [sys.argv[1], '--port', sys.argv[2], '--profile', 'chen2007-spatial']\n"
+                "try:\n    main(['stream', sys.argv[1], '--dry-run', '--profile', 'chen2007-spatial'])\n"
+                "except SystemExit:\n    pass\n"
                 "os.setgid(65534); os.setuid(65534)\n"
                 "main(['stream', *args])\n"
             )
@@ -499,7 +504,7 @@ def test_dry_run_opens_no_port(tmp_path: Path) -> None:
     profile = load_profile("chen2007-spatial")
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 30, 0.5)
-    res = run_stream(str(seq), "--dry-run", "--json")
+    res = run_stream(str(seq), "--dry-run", "--profile", "chen2007-spatial", "--json")
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert out["dry_run"] and out["frames_sent"] + out["skipped_frames"] == out["frames_planned"]
@@ -511,7 +516,8 @@ def test_verify_stops_when_the_controller_never_answers(tmp_path: Path) -> None:
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 100, 3.0)
     emu = Emulator(tmp_path, "maestro", "chen2007-spatial", "--fault", "silent")
-    res = run_stream(str(seq), "--port", emu.port, "--protocol", "maestro", "--baud", "115200", "--verify",
+    res = run_stream(str(seq), "--port", emu.port, "--profile", "chen2007-spatial", "--protocol", "maestro",
+                     "--baud", "115200", "--verify",
                      "--json")
     summary = emu.stop()
     assert res.returncode == 3, res.stderr
@@ -526,6 +532,6 @@ def test_unknown_protocol_is_bad_input(tmp_path: Path) -> None:
     profile = load_profile("chen2007-spatial")
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 30, 0.5)
-    res = run_stream(str(seq), "--dry-run", "--protocol", "maestor")
+    res = run_stream(str(seq), "--dry-run", "--profile", "chen2007-spatial", "--protocol", "maestor")
     assert res.returncode == 2
     assert "did you mean 'maestro'" in res.stderr

@@ -228,7 +228,8 @@ def test_a_signal_before_the_port_opens_ends_at_once(monkeypatch, tmp_path: Path
 
     monkeypatch.setattr(transport, "open_port", open_port)
     before = signal.getsignal(signal.SIGTERM)
-    code, out, err = run_cli(["stream", str(seq), "--port", "/dev/ttyFAKE", *(["--json"] if as_json else [])])
+    code, out, err = run_cli(["stream", str(seq), "--port", "/dev/ttyFAKE", "--profile", "chen2007-spatial",
+                              *(["--json"] if as_json else [])])
     assert code == 143, err
     assert not opened
     if as_json:
@@ -256,7 +257,8 @@ def test_signals_mid_stream_stop_like_ctrl_c(tmp_path: Path, name: str) -> None:
     write_sequence(seq, profile, 50, 20.0)
     emu = ThreadEmulator("maestro", profile)
     try:
-        proc = _start(str(seq), "--port", emu.port, "--protocol", "maestro", "--baud", "115200")
+        proc = _start(str(seq), "--port", emu.port, "--profile", "chen2007-spatial", "--protocol", "maestro",
+                      "--baud", "115200")
         emu.wait_for(lambda: emu.controller.stats.frames >= 5 or proc.poll() is not None, "frames to arrive")
         proc.send_signal(getattr(signal, name))
         out, err = proc.communicate(timeout=30)

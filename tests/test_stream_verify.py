@@ -225,8 +225,8 @@ def test_verify_against_an_emulator_that_answers_zeros(tmp_path: Path) -> None:
     seq = tmp_path / "seq.csv"
     write_sequence(seq, profile, 50, 2.0)
     emu = Emulator(tmp_path, "maestro", "chen2007-spatial", "--fault", "zeros")
-    res = run_stream(str(seq), "--port", emu.port, "--protocol", "maestro", "--baud", "115200", "--verify",
-                     "--json")
+    res = run_stream(str(seq), "--port", emu.port, "--profile", "chen2007-spatial", "--protocol", "maestro",
+                     "--baud", "115200", "--verify", "--json")
     emu.stop()
     assert res.returncode == 3, res.stderr
     out = json.loads(res.stdout)
@@ -248,7 +248,7 @@ def test_verify_against_an_emulator_that_answers_zeros(tmp_path: Path) -> None:
 def test_stream_option_bounds(tmp_path: Path, args: list[str], needle: str) -> None:
     seq = tmp_path / "seq.csv"
     write_sequence(seq, load_profile("chen2007-spatial"), 30, 1.0)
-    code, out, err = run_cli(["stream", str(seq), "--dry-run", *args])
+    code, out, err = run_cli(["stream", str(seq), "--dry-run", "--profile", "chen2007-spatial", *args])
     assert code == 2, (out, err)
     assert needle in err and "Traceback" not in err and "internal error" not in err
 
@@ -257,7 +257,7 @@ def test_loop_bound_is_the_plan_size(tmp_path: Path) -> None:
     seq = tmp_path / "seq.csv"
     write_sequence(seq, load_profile("chen2007-spatial"), 30, 1.0)  # 31 frames of 8 joints
     most = session.MAX_PLAN_VALUES // 8 // 31
-    code, _, err = run_cli(["stream", str(seq), "--dry-run", "--loop", str(most + 1)])
+    code, _, err = run_cli(["stream", str(seq), "--dry-run", "--profile", "chen2007-spatial", "--loop", str(most + 1)])
     assert code == 2 and f"use --loop {most} or less" in err
 
 

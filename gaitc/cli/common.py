@@ -35,7 +35,7 @@ def gait_argument(func: Callable) -> Callable:
 def profile_option(func: Callable) -> Callable:
     return click.option("--profile", "-p", metavar="P",
                         help="Robot profile: a file or a built-in name (default: the gait's own, else "
-                             "chen2007-spatial).")(func)
+                             "chen2007-spatial; for a compiled sequence, the robot it records).")(func)
 
 
 def rate_option(func: Callable) -> Callable:
@@ -89,24 +89,24 @@ def load_input(
 
 
 def _load_sequence(spec: str, profile_spec: str | None, rate: float | None):
-    from gaitc import builtin
-    from gaitc.plan import DEFAULT_PROFILE
+    """A compiled sequence and its robot: ``--profile`` when given (a warning when it is not the robot
+    the sequence records; the trajectory's ``meta["profile_mismatch"]`` says what differs, for
+    ``stream`` to refuse), else the robot it embeds (or, for an old JSON, the built-in it names)."""
+    from gaitc.cli.output import printable
     from gaitc.profile import load_profile
-    from gaitc.sequence_io import MAX_BYTES, load_sequence
-    from gaitc.source import parse_json, read_bounded
+    from gaitc.sequence_io import open_sequence
 
-    if profile_spec is None and spec.lower().endswith(".json"):
-        try:
-            named = parse_json(read_bounded(spec, MAX_BYTES), spec).get("profile", {}).get("name")
-        except (InputError, AttributeError):
-            named = None
-        if named in builtin.names("profiles"):
-            profile_spec = named
-    profile = load_profile(profile_spec or DEFAULT_PROFILE)
-    traj = load_sequence(spec, profile)
+    explicit = load_profile(profile_spec) if profile_spec is not None else None
+    loaded = open_sequence(spec, explicit, profile_spec)
+    traj = loaded.trajectory
+    for note in loaded.notes:
+        click.echo(f"gaitc: warning: {printable(note)}", err=True)
+    if loaded.mismatch:
+        traj.meta["profile_mismatch"] = loaded.mismatch
+        click.echo(f"gaitc: warning: {printable(loaded.mismatch)}; using --profile {printable(profile_spec)}", err=True)
     if rate is not None and abs(rate - traj.rate) > 1e-9 * rate:
         raise InputError(f"the sequence is sampled at {traj.rate:g} Hz; --rate {rate:g} would need resampling")
-    return traj, profile
+    return traj, loaded.profile
 
 
 def friction_option(func: Callable) -> Callable:

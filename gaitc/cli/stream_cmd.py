@@ -86,6 +86,12 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
         raise InputError("--port is required (or --dry-run to stream to nowhere)")
     check_write_timeout(write_timeout)
     traj, prof = load_input(gait, profile, rate, duration)
+    if traj.meta.get("profile_mismatch"):  # another robot's calibration and limits on this one
+        if not force:
+            raise InputError(f"not streamed: {traj.meta['profile_mismatch']}: streaming a sequence with another "
+                             "robot's calibration can drive the servos anywhere; give the profile it was "
+                             "compiled for, or pass --force (nothing was sent)")
+        warn(f"--force: STREAMING WITH --profile {profile}, NOT THE ROBOT THE SEQUENCE WAS COMPILED FOR")
     sprof = session.stream_profile(prof, protocol=protocol, baud=baud, rate=traj.rate)
     check_baud(sprof.controller.baud, "--baud" if baud is not None else f"profile {prof.name}: controller.baud")
     session.wire_target(sprof)
