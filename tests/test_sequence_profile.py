@@ -294,18 +294,23 @@ def test_an_edited_embedded_profile_is_checked_like_a_file(tmp_path):
 # -- the compiled JSON stands in for its gait exactly ----------------------------------------------
 
 
-@pytest.mark.parametrize("gait, profile", [("curved-rolling", None), ("carpet-wave", None),
+@pytest.mark.parametrize("gait, profile", [("curved-rolling", None), ("carpet-wave", None), ("bar-crossing", None),
                                            ("flapping", "dynamixel-x-snake")])
 def test_checking_the_json_gives_the_findings_of_checking_the_gait(tmp_path, gait, profile):
+    from gaitc.compiler import compile_gait
+    from gaitc.targets import get_target
+
     extra = ["--profile", profile] if profile else []
-    seq = _compile(tmp_path, gait, *extra, "--force")
+    traj, prof = compile_gait(gait, profile)
+    seq = tmp_path / "seq.json"  # the compiled JSON as written, before any --force clamping
+    seq.write_bytes(get_target("json").render(traj, prof))
     code_yaml, out_yaml, _ = run_cli(["check", gait, *extra, "--json"])
     code_json, out_json, err = run_cli(["check", str(seq), "--json"])
     assert code_json == code_yaml, err
     a, b = json.loads(out_yaml), json.loads(out_json)
-    if code_yaml == 0:  # with violations the JSON holds the clamped angles: only a clean gait is the same
-        assert a["findings"] == b["findings"]
-        assert a["settings"] == b["settings"]
+    assert a["findings"] == b["findings"] and a["settings"] == b["settings"]
+    if gait == "curved-rolling":  # a documented counter-example stays one
+        assert any(f["code"] == "counter-example" for f in b["findings"])
 
 
 @pytest.mark.parametrize("gait, profile, target", [("flapping", None, "mini-ssc"),
