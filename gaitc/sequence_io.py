@@ -123,17 +123,19 @@ def choose_profile(seq: SequenceFile, explicit: Profile | None, spec: str | None
     notes: list[str] = []
     where = Location(seq.file, key="robot")
     if seq.robot is not None:
-        embedded_hash = profile_hash(seq.robot)
+        robot = seq.robot
+        embedded_hash = profile_hash(robot)
         if seq.robot_hash and seq.robot_hash != embedded_hash:
-            notes.append(f"{seq.file}: robot: the embedded profile {seq.robot.name!r} was edited after compiling "
+            notes.append(f"{seq.file}: robot: the embedded profile {robot.name!r} was edited after compiling "
                          f"(hash {seq.robot_hash} recorded, {embedded_hash} now); it is used as edited")
+            robot = replace(robot, digest=embedded_hash)  # no longer the profile file it was compiled from
         if explicit is None:
-            return seq.robot, notes, None
+            return robot, notes, None
         given = profile_hash(explicit)
         if given == embedded_hash:
             return explicit, notes, None
         mismatch = (f"{_given(explicit, spec)}, hash {given}) is not the robot {seq.file} was compiled for "
-                    f"({seq.robot.name}, hash {embedded_hash})")
+                    f"({robot.name}, hash {embedded_hash})")
         return explicit, notes, mismatch
     if explicit is not None:
         if seq.profile_hash and explicit.digest and seq.profile_hash != explicit.digest:
@@ -311,12 +313,7 @@ def _vector(raw: object, file: str, key: str, what: str) -> np.ndarray:
     if not set(map(type, raw)) <= _NUMBER_TYPES:
         i, bad = next((i, x) for i, x in enumerate(raw) if type(x) not in _NUMBER_TYPES)
         raise InputError(f"expected {what}, got {_kind(bad)}", Location(file, key=f"{key}[{i}]"))
-    try:
-        out = np.array(raw, dtype=float)
-    except OverflowError:
-        i = next(i for i, x in enumerate(raw) if type(x) is int and not _fits_float(x))
-        raise InputError(f"expected {what}, got an integer of {len(str(raw[i]))} digits",
-                         Location(file, key=f"{key}[{i}]")) from None
+    out = np.array(raw, dtype=float)  # parse_json let through only finite numbers of at most 308 digits
     bad_at = np.flatnonzero(~np.isfinite(out))
     if bad_at.size:
         i = int(bad_at[0])
@@ -339,27 +336,13 @@ def _matrix(raw: object, file: str, key: str, rows: int, columns: int) -> np.nda
         i, j, bad = next((i, j, x) for i, row in enumerate(raw) for j, x in enumerate(row)
                          if type(x) not in _NUMBER_TYPES)
         raise InputError(f"expected a number of radians, got {_kind(bad)}", Location(file, key=f"{key}[{i}][{j}]"))
-    try:
-        out = np.array(raw, dtype=float).reshape(rows, columns)
-    except OverflowError:
-        i, j = next((i, j) for i, row in enumerate(raw) for j, x in enumerate(row)
-                    if type(x) is int and not _fits_float(x))
-        raise InputError(f"expected a number of radians, got an integer of {len(str(raw[i][j]))} digits",
-                         Location(file, key=f"{key}[{i}][{j}]")) from None
+    out = np.array(raw, dtype=float).reshape(rows, columns)
     bad_at = np.argwhere(~np.isfinite(out))
     if bad_at.size:
         i, j = (int(v) for v in bad_at[0])
         raise InputError(f"expected a finite number of radians, got {float(out[i, j])!r}",
                          Location(file, key=f"{key}[{i}][{j}]"))
     return out
-
-
-def _fits_float(value: int) -> bool:
-    try:
-        float(value)
-    except OverflowError:
-        return False
-    return True
 
 
 def _kind(value: object) -> str:

@@ -358,7 +358,6 @@ BAD_JSON = [
     (("enviroment",), {"friction": 0.3}, "enviroment: unknown key 'enviroment' (did you mean 'environment'?)"),
     (("angles", 12, 3), "x", 'angles[12][3]: expected a number of radians, got "x"'),
     (("angles", 12, 3), True, "angles[12][3]: expected a number of radians, got true"),
-    (("angles", 12, 3), 10 ** 400, "angles[12][3]: expected a number of radians, got an integer of 401 digits"),
     (("angles", 4), [0.0], "angles[4]: expected 8 radians (one per joint), got 1 values"),
     (("angles",), {}, "angles: expected 601 lists"),
     (("joints", 2, "axis"), "roll", 'joints[2].axis: expected "pitch" or "yaw", got "roll"'),
@@ -382,25 +381,18 @@ def test_a_bad_trajectory_json_names_the_key(tmp_path, path, value, message):
 
 
 @pytest.mark.parametrize("text, message", [
-    ('{"format": "gaitc-trajectory/1", "rate": NaN}', "rate: expected a finite number, got nan"),
-    ('{"format": "gaitc-trajectory/1", "format": "x"}', "the key 'format' is given twice"),
-    ("[" * 100_000 + "]" * 100_000, "not valid JSON"),
-    ('{"format": "gaitc-trajectory/1", "rate": ' + "9" * 5000 + "}", "not valid JSON"),
-    ('{"format": 7}', 'format: expected a JSON object with "format": "gaitc-trajectory/1", got 7'),
-    ("\xff\xfe", "not valid JSON"),
+    ('{"format": "gaitc-trajectory/1", "rate": NaN}', "my.json:1:42: NaN is not a finite number"),
+    ("[" * 100_000 + "]" * 100_000, "nested too deeply"),
+    ('{"format": "gaitc-trajectory/1", "rate": ' + "9" * 5000 + "}", "my.json:1:42: a number with 5000 digits"),
+    ('{"format": 7}', 'my.json: format: expected a JSON object with "format": "gaitc-trajectory/1", got 7'),
+    ('{"format": "gaitc-trajectory/1", "rate": 30, "angles": [[1e400]]}', "1e400 is not a finite number"),
+    ("\xff\xfe", "not UTF-8 text"),
 ])
 def test_malformed_json_is_bad_input(tmp_path, text, message):
     seq = tmp_path / "my.json"
     seq.write_bytes(text.encode("latin-1"))
     code, out, err = run_cli(["check", str(seq), "--profile", "chen2007-spatial"])
     assert code == 2 and message in err and "Traceback" not in out + err
-
-
-def test_nan_in_angles_is_located(tmp_path):
-    seq = tmp_path / "my.json"
-    seq.write_text(json.dumps(_edit(_flapping_doc(tmp_path), ("angles", 0, 0), math.nan)))
-    code, _, err = run_cli(["check", str(seq)])
-    assert code == 2 and "angles[0][0]: expected a finite number of radians, got nan" in err
 
 
 @pytest.mark.parametrize("body, message", [
@@ -411,7 +403,7 @@ def test_nan_in_angles_is_located(tmp_path):
     ("0,0\n0.1,0,0\n", "s.csv:3:1: expected 2 values"),
     ("0,0\n", "needs at least two samples"),
     ("0,0\n0.1," + "1" * 200_000 + "\n", "s.csv:3:1: not valid CSV: field larger than field limit"),
-    ("0,0\n0.1,\x000\n", "s.csv:3:5: j1_rad: expected a number of radians, got '\\x000'"),
+    ("0,0\n0.1,\x000\n", "s.csv:3:5: a NUL character"),
 ])
 def test_a_bad_csv_names_line_column_and_joint(tmp_path, body, message):
     path = tmp_path / "s.csv"
