@@ -8,6 +8,7 @@ from gaitc.generate import generate
 from gaitc.model import Profile
 from gaitc.plan import DEFAULT_PROFILE, load_gait, resolve
 from gaitc.profile import load_profile
+from gaitc.reader import Given
 from gaitc.trajectory import Trajectory
 
 
@@ -15,13 +16,14 @@ def compile_gait(
     gait: str | Path,
     profile: str | Path | Profile | None = None,
     *,
-    rate: float | None = None,
-    duration: float | None = None,
+    rate: float | Given | None = None,
+    duration: float | Given | None = None,
     overrides: dict[str, object] | None = None,
 ) -> tuple[Trajectory, Profile]:
     """Compile a gait (built-in name or path) for a profile (name, path, Profile, or the gait's own
     default, else ``chen2007-spatial``). ``overrides`` sets dotted gait keys (``amplitude``,
-    ``motion.speed``, ``friction`` ...) with YAML-style values such as ``"40deg"``."""
+    ``motion.speed``, ``friction`` ...) with YAML-style values such as ``"40deg"``; a ``Given`` value
+    (rate, duration, an override) carries the place its errors name, e.g. ``--rate``."""
     gait_file = load_gait(gait)
     if not isinstance(profile, Profile):
         profile = load_profile(profile or gait_file.profile or DEFAULT_PROFILE)

@@ -17,6 +17,12 @@ Gait file schema (DESIGN section 3)::
     counter_example: REASON    # a shipped gait that check is meant to refuse, and why
     sequence: [SEGMENT, ...]   # instead of kind & co: segments (inline, or `use: GAIT` + overrides)
     blend: TIME                # sequences: length of the smooth join between segments
+
+A segment holds the gait keys (kind ... motion), ``label``, and ``profile`` (which must name the
+profile the sequence runs on: one robot per sequence). Every segment is read with the top level's
+error list, so an error anywhere is reported with its key path (``sequence[1].motion.frequncy``).
+Values from outside the file (``--set``, ``--rate``, ``--duration``) are placed into the document
+as ``Given`` values and read by the same rules; their errors name the option.
 """
 
 from __future__ import annotations
@@ -26,12 +32,12 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from gaitc import builtin
+from gaitc import builtin, limits
 from gaitc.errors import InputError, Location
 from gaitc.kinds import KINDS
 from gaitc.model import Profile
 from gaitc.motion import Motion
-from gaitc.reader import Reader
+from gaitc.reader import Given, Reader, given
 from gaitc.source import Mapping, read_yaml
 
 MAX_SAMPLES = 2_000_000  # samples in one trajectory (11 h at 50 Hz)
@@ -80,6 +86,11 @@ class Plan:
     is_sequence: bool = False
     meta: dict = field(default_factory=dict)
 
+    @property
+    def duration(self) -> float:
+        """Seconds from the first sample to the last: the segments and the blends between them."""
+        return sum(s.motion.duration for s in self.segments) + self.blend * max(len(self.segments) - 1, 0)
+
 
 @dataclass(frozen=True)
 class GaitFile:
@@ -108,10 +119,13 @@ def apply_overrides(doc: Mapping, overrides: dict[str, object]) -> Mapping:
     """A copy of ``doc`` with dotted keys set (``motion.speed``, ``amplitude.pitch``, ``friction``).
 
     ``friction`` and ``slope`` mean ``environment.*``. In a sequence, keys that are not top-level
-    apply to every segment.
+    apply to every segment. A value may be a ``Given`` (a command-line value with the Location its
+    errors name, e.g. ``--set amplitude``); a plain value is named ``override KEY``. Every value set
+    is then read by the same rules as the file's own, and its errors name where it came from.
     """
     out = copy.deepcopy(doc)
     for key, value in overrides.items():
+        item = value if isinstance(value, Given) else Given(value, Location(f"override {key}"))
         if key in ("friction", "slope"):
             key = f"environment.{key}"
         head = key.split(".")[0]
@@ -119,76 +133,107 @@ def apply_overrides(doc: Mapping, overrides: dict[str, object]) -> Mapping:
         if "sequence" in out and head not in (*_TOP_KEYS, "blend", "sequence"):
             targets = [seg for seg in out["sequence"] if isinstance(seg, Mapping)]
         for target in targets:
-            _set_path(target, key, value)
+            _set_path(target, key, item.value, item.where)
     return out
 
 
-def _set_path(mapping: Mapping, dotted: str, value: object) -> None:
+def _set_path(mapping: Mapping, dotted: str, value: object, where: Location) -> None:
     parts = dotted.split(".")
     for part in parts[:-1]:
         nxt = mapping.get(part)
         if not isinstance(nxt, Mapping):
-            if nxt is not None and not isinstance(nxt, Mapping):
-                # a scalar per-plane value becomes a mapping with both planes
-                nxt_map = Mapping({"pitch": nxt, "yaw": nxt}) if part in ("amplitude", "offset") else Mapping()
+            if nxt is not None and part in ("amplitude", "offset"):
+                # a scalar per-plane value becomes a mapping with both planes, each where it was written
+                nxt_map = Mapping({"pitch": nxt, "yaw": nxt})
+                nxt_map.location = mapping.where(part)
+                nxt_map.locations = {"pitch": mapping.where(part), "yaw": mapping.where(part)}
             else:
                 nxt_map = Mapping()
-            nxt_map.location = mapping.location
-            nxt_map.locations = {}
+                nxt_map.location = where
+                nxt_map.locations = {}
             mapping[part] = nxt_map
+            mapping.locations = {**mapping.locations, part: nxt_map.location}
             nxt = nxt_map
         mapping = nxt
     mapping[parts[-1]] = value
+    mapping.locations = {**mapping.locations, parts[-1]: where}
 
 
 def resolve(
     gait: GaitFile,
     profile: Profile,
     *,
-    rate: float | None = None,
-    duration: float | None = None,
+    rate: float | Given | None = None,
+    duration: float | Given | None = None,
     overrides: dict[str, object] | None = None,
 ) -> Plan:
-    """Check the gait file against the schema and the profile; every problem reported at once."""
-    doc = apply_overrides(gait.doc, overrides) if overrides else gait.doc
-    is_sequence = "sequence" in doc
+    """Check the gait file against the schema and the profile; every problem reported at once.
+
+    ``rate`` and ``duration`` (plain, or ``Given`` with the option that set them) are read like
+    ``rate:`` and ``motion.duration`` written in the file; a sequence refuses ``duration``.
+    """
+    extra = dict(overrides or {})
+    is_sequence = "sequence" in gait.doc
+    early: list[InputError] = []
+    if "profile" in extra:  # the profile is chosen before the gait is read: an override would be ignored
+        early.append(InputError("the robot is chosen with --profile (a gait file's `profile:` is its default)",
+                                given(extra.pop("profile"), "override profile").where))
+    if rate is not None:
+        extra["rate"] = given(rate, "rate (argument)")
+    if duration is not None:
+        if is_sequence:
+            early.append(InputError("applies to a single gait; in a sequence set each segment's "
+                                    "motion.duration", given(duration, "duration (argument)").where))
+        else:
+            extra["motion.duration"] = given(duration, "duration (argument)")
+    doc = apply_overrides(gait.doc, extra) if extra else gait.doc
     allowed = (*_TOP_KEYS, "sequence", "blend") if is_sequence else (*_TOP_KEYS, *_SEGMENT_KEYS)
     top = Reader(doc, allowed)
+    top.errors.extend(early)
     name = top.string("gait", required=True) or gait.path.stem
     description = top.string("description", "") or ""
     top.string("profile")
     counter = top.string("counter_example")
-    rate_value = top.quantity("rate", "frequency", positive=True, maximum=10_000.0)
+    rate_value = top.quantity("rate", "frequency", **limits.RATE)
     env = _environment(top)
     segments: list[Segment] = []
     blend = 0.0
     if is_sequence:
-        if duration is not None:
-            top.error("--duration applies to a single gait; set each segment's motion.duration", "sequence")
-        blend = top.quantity("blend", "time", DEFAULT_BLEND, minimum=0.0, maximum=3600.0) or 0.0
+        blend = top.quantity("blend", "time", DEFAULT_BLEND, **limits.BLEND) or 0.0
         seq = top.sequence("sequence", required=True)
         if seq is not None and not seq:
             top.error("a sequence needs at least one segment", "sequence")
         for i, item in enumerate(seq or []):
+            before = len(top.errors)
             seg_doc = _segment_doc(top, item, seq.where(i), gait.path)
-            if seg_doc is not None:
-                seg = _segment(Reader(seg_doc, (*_SEGMENT_KEYS, "label")), profile, None, f"segment {i + 1}")
-                if seg is not None:
-                    segments.append(seg)
+            seg = None
+            if seg_doc is not None and "sequence" in seg_doc:
+                top.error(_MISPLACED["sequence"], where=seg_doc.where("sequence"))
+            elif seg_doc is not None:
+                r = Reader(seg_doc, (*_SEGMENT_KEYS, "label", "profile"), top.errors, _MISPLACED)
+                _segment_profile(r, profile, gait.path)
+                seg = _segment(r, profile, f"segment {i + 1}")
+            if seg is not None:
+                segments.append(seg)
+            elif len(top.errors) == before:  # pragma: no cover - a segment is never dropped in silence
+                raise RuntimeError(f"segment {i + 1} of {gait.path} was not read and no error says why")
     else:
-        seg = _segment(top, profile, duration, name)
+        seg = _segment(top, profile, name)
         if seg is not None:
             segments.append(seg)
-    final_rate = rate or rate_value or profile.controller.rate
-    if not (final_rate > 0 and math.isfinite(final_rate)):
-        top.error(f"the sample rate must be a positive number of Hz, got {final_rate}")
+    final_rate = rate_value or profile.controller.rate
     top.raise_errors()
-    total = sum(s.motion.duration for s in segments) + blend * max(len(segments) - 1, 0)
-    samples = int(round(total * final_rate)) + 1
-    refuse_oversize(samples, profile, doc.where("rate") if "rate" in doc else doc.location,
-                    f"{total:g} s at {final_rate:g} Hz")
-    return Plan(name, description, tuple(segments), final_rate, blend, env, counter, str(gait.path), gait.digest,
+    plan = Plan(name, description, tuple(segments), final_rate, blend, env, counter, str(gait.path), gait.digest,
                 is_sequence)
+    samples = plan.duration * final_rate + 1  # in floats: 1e308 s must not overflow
+    motion = doc.get("motion")
+    if "rate" in doc:
+        where = doc.where("rate")
+    else:  # the duration, where it was given (the rate is the profile's)
+        where = (motion.where("duration") if isinstance(motion, Mapping) and not is_sequence
+                 else doc.where("sequence" if is_sequence else "motion"))
+    refuse_oversize(samples, profile, where, f"{plan.duration:.6g} s at {final_rate:.6g} Hz")
+    return plan
 
 
 def check_bytes(samples: int, profile: Profile) -> float:
@@ -199,13 +244,14 @@ def check_bytes(samples: int, profile: Profile) -> float:
     return float(samples) * _SPATIAL_BYTES_PER_LINK3 * links**3
 
 
-def refuse_oversize(samples: int, profile: Profile, where: Location | None, what: str) -> None:
+def refuse_oversize(samples: float, profile: Profile, where: Location | None, what: str) -> None:
     """An ``InputError`` at ``where`` when a trajectory of ``samples`` samples (``what``: how it came to
     be that long) exceeds ``MAX_SAMPLES`` or would need more than ``MAX_CHECK_BYTES`` to check."""
-    need = check_bytes(samples, profile)
-    if samples > MAX_SAMPLES or need > MAX_CHECK_BYTES:
+    need = check_bytes(samples, profile)  # type: ignore[arg-type]
+    if not (samples <= MAX_SAMPLES and need <= MAX_CHECK_BYTES):
+        count = f"{samples:,.0f}" if samples < 1e15 else (f"{samples:.3g}" if math.isfinite(samples) else "over 1e308")
         raise InputError(
-            f"{what} is {samples:,} samples; checking them on profile {profile.name!r} ({len(profile.links)} "
+            f"{what} is {count} samples; checking them on profile {profile.name!r} ({len(profile.links)} "
             f"links) would take about {need / 2**30:.3g} GiB of memory. The limits are {MAX_SAMPLES:,} samples "
             f"and {MAX_CHECK_BYTES / 2**30:g} GiB: lower the rate or the duration",
             where,
@@ -217,17 +263,53 @@ def _environment(top: Reader) -> dict:
     if er is None:
         return {}
     env = {}
-    mu = er.number("friction", None, minimum=0.0, maximum=5.0)
+    mu = er.number("friction", None, **limits.FRICTION)
     if mu is not None:
         env["friction"] = mu
-    slope = er.quantity("slope", "angle", minimum=-math.radians(60), maximum=math.radians(60))
+    slope = er.quantity("slope", "angle", **limits.SLOPE)
     if slope is not None:
         env["slope"] = slope
     return env
 
 
+# keys of the whole sequence that a segment may not hold, and why
+_MISPLACED = {
+    "sequence": "segments cannot nest: a segment is one gait (inline keys, or `use: GAIT`); put the inner "
+                "sequence's segments into this one",
+    **{key: f"`{key}` belongs to the whole sequence: set it at the top of the file, not in a segment"
+       for key in ("gait", "description", "rate", "environment", "blend", "counter_example")},
+}
+
+
+def _segment_profile(r: Reader, profile: Profile, base: Path) -> None:
+    """A segment's `profile:` must name the profile the sequence runs on (one robot per sequence)."""
+    value = r.string("profile")
+    if value is None or value == profile.name:
+        return
+    candidate = base.parent / value
+    try:
+        path = candidate if candidate.is_file() else builtin.resolve(value, "profiles")
+        same = bool(profile.source) and (path.resolve() == Path(profile.source).resolve()
+                                         or _digest(path) == profile.digest)
+    except (InputError, OSError) as exc:
+        r.error(f"this segment names profile {value!r}: {getattr(exc, 'message', exc)}", "profile")
+        return
+    if not same:
+        r.error(f"this segment names profile {value!r} ({path}), but the sequence runs on {profile.name!r}"
+                f"{f' ({profile.source})' if profile.source else ''}; a sequence runs on one robot: drop the "
+                f"segment's `profile:` or make it the sequence's", "profile")
+
+
+def _digest(path: Path) -> str:
+    return read_yaml(path)[1][:12]  # the bounded reader of every input file
+
+
 def _segment_doc(top: Reader, item: object, where: Location, base: Path) -> Mapping | None:
-    """The mapping of one sequence item: inline, or a referenced gait with the item's overrides."""
+    """The mapping of one sequence item: inline, or a referenced gait with the item's overrides.
+
+    A referenced gait gives its gait keys; its name, default profile, rate and environment are the
+    sequence's. The item's own keys override the gait's (``motion`` key by key).
+    """
     if not isinstance(item, Mapping):
         top.error("each segment is a mapping (inline gait keys, or `use: GAIT` with overrides)", where=where)
         return None
@@ -237,16 +319,28 @@ def _segment_doc(top: Reader, item: object, where: Location, base: Path) -> Mapp
     if not isinstance(ref, str):
         top.error("`use` names a gait (built-in name or file)", where=item.where("use"))
         return None
+    suffix = Path(ref).suffix.lower()
+    if suffix in (".json", ".csv"):
+        top.error(f"{ref!r} is a compiled sequence; `use` takes a gait (a .yaml file or a built-in name)",
+                  where=item.where("use"))
+        return None
+    if suffix not in (".yaml", ".yml") and ("/" in ref or Path(ref).exists()):
+        top.error(f"{ref!r} is not a gait file; `use` takes a gait (a .yaml/.yml file or a built-in name)",
+                  where=item.where("use"))
+        return None
     try:
         candidate = base.parent / ref
-        used = load_gait(candidate if candidate.suffix in (".yaml", ".yml") and candidate.exists() else ref)
+        used = load_gait(candidate if candidate.suffix in (".yaml", ".yml") and candidate.is_file() else ref)
     except InputError as exc:
-        top.error(exc.message, where=item.where("use"))
+        top.error(exc.message if exc.location is None else str(exc), where=item.where("use"))
         return None
     if "sequence" in used.doc:
         top.error(f"{ref!r} is itself a sequence; segments cannot nest", where=item.where("use"))
         return None
-    merged = Mapping({k: v for k, v in used.doc.items() if k in _SEGMENT_KEYS})
+    if "kind" not in used.doc and "gait" not in used.doc:
+        top.error(f"{ref!r} is not a gait file (it has neither `gait:` nor `kind:`)", where=item.where("use"))
+        return None
+    merged = Mapping({k: v for k, v in used.doc.items() if k not in _TOP_KEYS})
     merged.location = item.location
     merged.locations = {k: used.doc.where(k) for k in merged}
     for key, value in item.items():
@@ -280,7 +374,7 @@ def _per_plane(r: Reader, key: str, dimension: str, default: float, **limits: fl
     return None if value is None else {"pitch": value, "yaw": value}
 
 
-def _segment(r: Reader, profile: Profile, duration: float | None, label: str) -> Segment | None:
+def _segment(r: Reader, profile: Profile, label: str) -> Segment | None:
     kind_name = r.string("kind", required=True)
     kind = None
     if kind_name is not None:
@@ -306,10 +400,10 @@ def _segment(r: Reader, profile: Profile, duration: float | None, label: str) ->
         r = Reader(merged, None, r.errors)
     amplitude = _per_plane(r, "amplitude", "angle", 0.0, minimum=-2 * math.pi, maximum=2 * math.pi)
     if "amplitude" not in r.mapping:
-        r.error("missing required key 'amplitude' (the winding angle alpha, e.g. 30deg)", where=r.where())
+        r.missing("amplitude", "the winding angle alpha, e.g. 30deg")
     waves = r.number("waves", None, positive=True, maximum=100.0)
     if "waves" not in r.mapping:
-        r.error("missing required key 'waves' (K, the number of waves on the body, e.g. 1)", where=r.where())
+        r.missing("waves", "K, the number of waves on the body, e.g. 1")
     phase = r.quantity("phase", "angle", 0.0, minimum=-2 * math.pi, maximum=2 * math.pi)
     if kind is not None and not kind.phase and r.has("phase"):
         r.error(f"`phase` shifts the yaw wave of two-plane kinds; {kind.name} drives only "
@@ -317,7 +411,7 @@ def _segment(r: Reader, profile: Profile, duration: float | None, label: str) ->
     direction = r.string("direction", "forward", choices=("forward", "backward"))
     offset = _per_plane(r, "offset", "angle", 0.0, minimum=-math.pi, maximum=math.pi)
     n = _plane_counts(r, profile)
-    motion = _motion(r, profile, waves, duration, direction)
+    motion = _motion(r, profile, waves, direction)
     if kind is not None:
         for axis in kind.planes:
             if not profile.joints_in(axis) and (kind.planes == (axis,)):
@@ -341,8 +435,7 @@ def _plane_counts(r: Reader, profile: Profile) -> dict | None:
     return n
 
 
-def _motion(r: Reader, profile: Profile, waves: float | None, duration: float | None, direction: str | None
-            ) -> Motion | None:
+def _motion(r: Reader, profile: Profile, waves: float | None, direction: str | None) -> Motion | None:
     mr = r.child("motion", _MOTION_KEYS, required=True)
     if mr is None:
         return None
@@ -352,10 +445,7 @@ def _motion(r: Reader, profile: Profile, waves: float | None, duration: float | 
         mr.error("give `speed` (ds/dt) or `frequency` (wave cycles per second), not both", "frequency")
     if frequency is not None and waves:
         speed = frequency * profile.length / waves
-    dur = duration if duration is not None else mr.quantity("duration", "time", required=True, positive=True)
-    if duration is not None and not duration > 0:
-        mr.error(f"--duration must be greater than zero, got {duration}")
-        return None
+    dur = mr.quantity("duration", "time", required=True, **limits.DURATION)
     ramp = mr.quantity("ramp", "time", minimum=0.0)
     accel = mr.quantity("accel", "accel", positive=True)
     if mr.has("ramp") and mr.has("accel") and (mr.has("speed") or mr.has("frequency")):
@@ -375,6 +465,8 @@ def _motion(r: Reader, profile: Profile, waves: float | None, duration: float | 
         ramp = dur / 10.0  # eq. (31)
     if 2 * ramp > dur + 1e-12:
         key = "ramp" if mr.has("ramp") else ("accel" if mr.has("accel") else "duration")
-        mr.error(f"the ramps ({ramp:g} s up and down) do not fit in the duration ({dur:g} s)", key)
+        told = mr.where("duration")
+        source = f", {told}" if told.file != mr.where(key).file else ""  # e.g. --duration
+        mr.error(f"the ramps ({ramp:g} s up and down) do not fit in the duration ({dur:g} s{source})", key)
         return None
     return Motion(speed, dur, ramp, 1 if direction != "backward" else -1)

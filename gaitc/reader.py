@@ -9,25 +9,82 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from gaitc.errors import InputError, InputErrors, Location, did_you_mean
 from gaitc.source import Mapping, Sequence
-from gaitc.units import format_quantity, parse_quantity
+from gaitc.units import SI_NAME, format_quantity, parse_quantity
+
+
+@dataclass(frozen=True)
+class Given:
+    """A value from outside any file (a command-line option or an API argument) with the Location
+    its errors name, e.g. ``Location("--rate")`` or ``Location("--set amplitud")``: placed into a
+    gait document, it is read by the same rules as a file value and blamed on the option."""
+
+    value: object
+    where: Location
+
+
+def given(value: object, name: str) -> Given:
+    """``value`` as a Given named ``name`` (kept as is when it already is one)."""
+    return value if isinstance(value, Given) else Given(value, Location(name))
+
+
+def _bare_number(raw: object) -> bool:
+    if isinstance(raw, bool):
+        return False
+    if isinstance(raw, (int, float)):
+        return True
+    try:
+        float(str(raw).strip())
+    except ValueError:
+        return False
+    return True
+
+
+def limit_problem(
+    value: float, raw: object, dimension: str, *, minimum: float | None = None, maximum: float | None = None,
+    positive: bool = False,
+) -> str | None:
+    """What is wrong with ``value`` (SI, read from ``raw``) against its limits, or None when it is
+    within them. One rule for file values and command-line options; a bare number out of range
+    gets a reminder that it was read in SI units (``20`` as an angle is 20 rad)."""
+    if positive and not value > 0:
+        problem = f"must be greater than zero, got {raw!r}"
+    elif minimum is not None and not value >= minimum:
+        problem = f"must be at least {format_quantity(minimum, dimension)}, got {raw!r}"
+    elif maximum is not None and not value <= maximum:
+        problem = f"must be at most {format_quantity(maximum, dimension)}, got {raw!r}"
+    else:
+        return None
+    si = SI_NAME.get(dimension, "")
+    if si and _bare_number(raw) and value != 0:
+        degrees = {"angle": "deg", "angular_speed": "deg/s", "angular_accel": "deg/s^2"}.get(dimension)
+        if degrees:
+            problem += (f" (a bare number is in {'radians' if si == 'rad' else si}: {raw} {si} = "
+                        f"{format_quantity(value, dimension)}; write '{raw}{degrees}' for degrees)")
+        else:
+            problem += f" (a bare number is in {si})"
+    return problem
 
 
 class Reader:
     """Read the values of one mapping. ``errors`` is shared with child readers."""
 
     def __init__(
-        self, mapping: Mapping, allowed: Iterable[str] | None, errors: list[InputError] | None = None
+        self, mapping: Mapping, allowed: Iterable[str] | None, errors: list[InputError] | None = None,
+        misplaced: dict[str, str] | None = None,
     ) -> None:
-        """``allowed`` None accepts any key (the caller checks them)."""
+        """``allowed`` None accepts any key (the caller checks them). ``misplaced``: keys that are
+        known elsewhere but wrong here, each with the message that says where it belongs."""
         self.mapping = mapping
         self.allowed = tuple(allowed) if allowed is not None else None
         self.errors: list[InputError] = [] if errors is None else errors
         for key in mapping if self.allowed is not None else ():
-            if key not in self.allowed:
+            if misplaced and key in misplaced:
+                self.error(misplaced[key], key)
+            elif key not in self.allowed:
                 self.error(
                     f"unknown key {key!r}{did_you_mean(str(key), self.allowed)}; "
                     f"allowed here: {', '.join(self.allowed)}",
@@ -45,13 +102,15 @@ class Reader:
         return key in self.mapping
 
     def raise_errors(self) -> None:
-        """Raise every collected error at once (one error as itself)."""
-        if len(self.errors) == 1:
-            raise self.errors[0]
-        if self.errors:
-            raise InputErrors(list(self.errors))
+        """Raise every collected error at once (one error as itself). An error met more than once
+        (a ``--set`` key applied to every segment of a sequence) is reported once."""
+        unique = list({str(e): e for e in self.errors}.values())
+        if len(unique) == 1:
+            raise unique[0]
+        if unique:
+            raise InputErrors(unique)
 
-    def _missing(self, key: str, what: str) -> None:
+    def missing(self, key: str, what: str) -> None:
         """A required key that is absent: reported at its mapping, under the key's own path."""
         loc = self.mapping.location
         path = f"{loc.key}.{key}" if loc.key else key
@@ -72,7 +131,7 @@ class Reader:
         """A value with units, in SI; checked against ``minimum``/``maximum`` (and > 0 if positive)."""
         if key not in self.mapping:
             if required:
-                self._missing(key, f"a {dimension.replace('_', ' ')}")
+                self.missing(key, f"a {dimension.replace('_', ' ')}")
             return default
         return self.value_quantity(self.mapping[key], dimension, self.where(key), minimum, maximum, positive)
 
@@ -90,14 +149,9 @@ class Reader:
         except InputError as exc:
             self.errors.append(exc)
             return None
-        if positive and not value > 0:
-            self.error(f"must be greater than zero, got {raw!r}", where=where)
-            return None
-        if minimum is not None and value < minimum:
-            self.error(f"must be at least {format_quantity(minimum, dimension)}, got {raw!r}", where=where)
-            return None
-        if maximum is not None and value > maximum:
-            self.error(f"must be at most {format_quantity(maximum, dimension)}, got {raw!r}", where=where)
+        problem = limit_problem(value, raw, dimension, minimum=minimum, maximum=maximum, positive=positive)
+        if problem:
+            self.error(problem, where=where)
             return None
         return value
 
@@ -114,7 +168,7 @@ class Reader:
     def sequence(self, key: str, *, required: bool = False, length: int | None = None) -> Sequence | None:
         if key not in self.mapping:
             if required:
-                self._missing(key, "a list")
+                self.missing(key, "a list")
             return None
         value = self.mapping[key]
         if not isinstance(value, Sequence):
@@ -130,7 +184,7 @@ class Reader:
     ) -> str | None:
         if key not in self.mapping:
             if required:
-                self._missing(key, "a word")
+                self.missing(key, "a word")
             return default
         value = self.mapping[key]
         if not isinstance(value, str):
@@ -152,7 +206,7 @@ class Reader:
     ) -> int | None:
         if key not in self.mapping:
             if required:
-                self._missing(key, "a whole number")
+                self.missing(key, "a whole number")
             return default
         return self.value_integer(self.mapping[key], self.where(key), minimum, maximum, default)
 
@@ -164,7 +218,7 @@ class Reader:
             self.error(f"expected a whole number, got {value!r}", where=where)
             return default
         if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-            self.error(f"must be between {minimum} and {maximum}, got {value}", where=where)
+            self.error(f"must be {_bounds(minimum, maximum)}, got {value}", where=where)
             return default
         return value
 
@@ -183,9 +237,7 @@ class Reader:
             self.error(f"must be greater than zero, got {value!r}", key)
             return default
         if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-            bounds = (f"between {minimum:g} and {maximum:g}" if minimum is not None and maximum is not None
-                      else f"at least {minimum:g}" if minimum is not None else f"at most {maximum:g}")
-            self.error(f"must be {bounds}, got {value!r}", key)
+            self.error(f"must be {_bounds(minimum, maximum)}, got {value!r}", key)
             return default
         return float(value)
 
@@ -202,13 +254,19 @@ class Reader:
         """A reader for the mapping under ``key`` (None when absent or not a mapping)."""
         if key not in self.mapping:
             if required:
-                self._missing(key, "a mapping")
+                self.missing(key, "a mapping")
             return None
         value = self.mapping[key]
         if not isinstance(value, Mapping):
             self.error(f"expected a mapping of keys, got {_kind(value)}", key)
             return None
         return Reader(value, allowed, self.errors)
+
+
+def _bounds(minimum: float | None, maximum: float | None) -> str:
+    if minimum is not None and maximum is not None:
+        return f"between {minimum:g} and {maximum:g}"
+    return f"at least {minimum:g}" if minimum is not None else f"at most {maximum:g}"
 
 
 def _kind(value: object) -> str:
