@@ -27,6 +27,8 @@ BROKEN_GAITS = [
     (GOOD.replace("duration: 4 s", "duration: 0 s"), "5:35", "greater than zero"),
     (GOOD.replace("duration: 4 s", "duration: -3 s"), "5:35", "greater than zero"),
     (GOOD.replace("waves: 1", "waves: 0"), "4:8", "greater than zero"),
+    (GOOD.replace("waves: 1", "waves: 101"), "4:8", "must be at most 100, got 101"),
+    (GOOD.replace("duration: 4 s", "duration: 1e308 s"), "5:35", "samples"),
     (GOOD.replace("waves: 1", "waves: many"), "4:8", "finite number"),
     (GOOD + "rate: 0 Hz\n", "6:7", "greater than zero"),
     (GOOD.replace("duration: 4 s", "duration: 1e9 s") + "rate: 1000 Hz\n", "6:7", "samples"),
@@ -68,6 +70,7 @@ BROKEN_PROFILES = [
     ("servo:\n  stall_torque: 0 N m\n", "servo.stall_torque", "greater than zero"),
     ("servo:\n  torque_margni: 0.5\n", "servo.torque_margni", "did you mean 'torque_margin'"),
     ("controller:\n  protocol: minissc\n", "controller.protocol", "did you mean 'mini-ssc'"),
+    ("servo:\n  torque_margin: 1.1\n", "servo.torque_margin", "must be at most 1, got 1.1"),
 ]
 
 
@@ -120,6 +123,6 @@ def test_window_is_read_and_refused_the_same_everywhere(command):
     # (simulate too, even with --no-estimate, where the estimator would not run to refuse it)
     extra = ["--no-estimate"] if command == "simulate" else []
     code, _, err = run_cli([command, "flapping", "--window", "fast", *extra])
-    assert code == 2 and "Invalid value for '--window': cannot read 'fast' as a time" in err
+    assert code == 2 and "--window: cannot read 'fast' as a time" in err
     code, _, err = run_cli([command, "flapping", "--window", "-5ms", *extra])
-    assert code == 2 and "the torque window must be a duration >= 0 s, not -0.005" in err
+    assert code == 2 and "--window: must be at least 0 s, got '-5ms'" in err

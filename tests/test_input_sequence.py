@@ -160,3 +160,23 @@ def test_use_of_a_file_that_is_no_gait_is_refused_without_echoing_it(tmp_path):
         code, _, err = run_cli(["check", str(path)])
         assert code == 2 and f"{path}:8:10: sequence[1].use:" in err and fragment in err, err
         assert "$6$hash" not in err
+
+
+# ------------------------------------------------------------------------------------ --set, --duration
+
+
+def test_a_bad_set_key_on_a_sequence_is_reported_once_at_the_option():
+    code, _, err = run_cli(["check", "bar-crossing", "--set", "amplitud=20deg"])
+    assert code == 2
+    assert err.count("--set amplitud: unknown key 'amplitud' (did you mean 'amplitude'?)") == 1, err
+    assert "bar-crossing.yaml" not in err
+
+
+def test_set_reaches_every_segment_and_its_errors_name_the_option():
+    code, _, err = run_cli(["check", "bar-crossing", "--set", "motion.frequncy=1Hz"])
+    assert code == 2 and err.count("--set motion.frequncy: unknown key 'frequncy'") == 1, err
+
+
+def test_duration_on_a_sequence_names_the_option():
+    code, _, err = run_cli(["check", "bar-crossing", "--duration", "5s"])
+    assert code == 2 and "--duration: applies to a single gait" in err, err

@@ -7,6 +7,7 @@ import sys
 import click
 
 from gaitc.cli.common import (
+    check_target,
     duration_option,
     estimator_options,
     friction_option,
@@ -45,19 +46,19 @@ def command(gait: str, profile: str | None, friction: float | None, friction_mod
     from dataclasses import replace
 
     from gaitc.check import resolve_environment, run_checks
-    from gaitc.errors import ExitCode, InputError
+    from gaitc.errors import ExitCode
 
-    if friction is not None and not friction >= 0:
-        raise InputError(f"--friction must be >= 0, got {friction:g}")
-    traj, prof = load_input(gait, profile, rate, duration, parse_overrides(overrides) or None)
-    env = None  # the gait's environment, else the default floor
-    if friction is not None:  # keep the gait's slope, change the floor's mu
-        env = replace(resolve_environment(traj)[0], friction=friction)
     tgt = None
     if target:
         from gaitc.targets import get_target
 
         tgt = get_target(target)
+    traj, prof = load_input(gait, profile, rate, duration, parse_overrides(overrides) or None, window=window)
+    if tgt is not None:
+        check_target(tgt, traj, prof)  # a profile the target cannot drive: before the long check
+    env = None  # the gait's environment, else the default floor
+    if friction is not None:  # keep the gait's slope, change the floor's mu
+        env = replace(resolve_environment(traj)[0], friction=friction)
     from gaitc.cli.simulate_cmd import progress_bar
 
     # a bar on a terminal while MuJoCo runs (the estimator takes a fraction of a second)

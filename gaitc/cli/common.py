@@ -1,4 +1,12 @@
-"""What several commands share: the GAIT|SEQUENCE argument, unit-aware options, loading input."""
+"""What several commands share: the GAIT|SEQUENCE argument, unit-aware options, loading input.
+
+A command-line value is held to the same rules as a file value and its errors name the option:
+``Quantity`` options check units and limits (``gaitc.limits``, the table the gait schema reads too)
+and report ``--rate: ...``; values that become gait keys (``--set``, ``--rate``, ``--duration``,
+``--friction``) travel as ``Given`` values carrying ``Location("--set amplitude")`` & co, so that
+every later error about them (unknown key, range, sample count) names the option, never a file
+the user did not write.
+"""
 
 from __future__ import annotations
 
@@ -7,25 +15,41 @@ from typing import Any
 
 import click
 
-from gaitc.errors import InputError
+from gaitc import limits
+from gaitc.errors import InputError, Location
+
+
+def option_name(param: click.Parameter | None, fallback: str = "option") -> str:
+    """The long name of an option (``--rate``), as errors about its value name it."""
+    if param is None:
+        return fallback
+    opts = list(getattr(param, "opts", ())) or [param.name or fallback]
+    return next((o for o in opts if o.startswith("--")), opts[0])
 
 
 class Quantity(click.ParamType):
-    """A command-line value with units (``50Hz``, ``20ms``, ``40deg``); bare numbers are SI."""
+    """A command-line value with units (``50Hz``, ``20ms``, ``40deg``); bare numbers are SI.
 
-    def __init__(self, dimension: str) -> None:
+    ``minimum``/``maximum``/``positive`` are checked as for a file value (``gaitc.limits``); an
+    error is ``--OPTION: what is wrong`` (exit 2).
+    """
+
+    def __init__(self, dimension: str, *, minimum: float | None = None, maximum: float | None = None,
+                 positive: bool = False) -> None:
         self.dimension = dimension
         self.name = dimension
+        self.limits = {"minimum": minimum, "maximum": maximum, "positive": positive}
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
-        if isinstance(value, float):
-            return value
+        from gaitc.reader import limit_problem
         from gaitc.units import parse_quantity
 
-        try:
-            return parse_quantity(value, self.dimension)
-        except InputError as exc:
-            self.fail(exc.message, param, ctx)
+        where = Location(option_name(param, self.name))
+        number = parse_quantity(value, self.dimension, where)
+        problem = limit_problem(number, value, self.dimension, **self.limits)  # type: ignore[arg-type]
+        if problem:
+            raise InputError(problem, where)
+        return number
 
 
 def gait_argument(func: Callable) -> Callable:
@@ -39,12 +63,12 @@ def profile_option(func: Callable) -> Callable:
 
 
 def rate_option(func: Callable) -> Callable:
-    return click.option("--rate", type=Quantity("frequency"), metavar="HZ",
+    return click.option("--rate", type=Quantity("frequency", **limits.RATE), metavar="HZ",
                         help="Sample rate (default: the gait's, else the profile's controller rate).")(func)
 
 
 def duration_option(func: Callable) -> Callable:
-    return click.option("--duration", type=Quantity("time"), metavar="S",
+    return click.option("--duration", type=Quantity("time", **limits.DURATION), metavar="S",
                         help="Override the gait's motion.duration.")(func)
 
 
@@ -54,19 +78,28 @@ def set_option(func: Callable) -> Callable:
 
 
 def parse_overrides(pairs: tuple[str, ...] | list[str]) -> dict[str, object]:
-    """``KEY=VALUE`` pairs into a dict; values are read as YAML scalars (``0.3``, ``40deg``)."""
-    import yaml
+    """``KEY=VALUE`` pairs into ``{KEY: Given(value, Location("--set KEY"))}``; each value is read
+    as YAML (``0.3``, ``40deg``, ``{pitch: 20deg}``) by the same safe, bounded loader as a file."""
+    from gaitc.reader import Given
+    from gaitc.source import load_yaml_text
 
     out: dict[str, object] = {}
     for pair in pairs:
         key, sep, value = pair.partition("=")
-        if not sep or not key.strip():
-            raise InputError(f"--set expects KEY=VALUE, got {pair!r}")
-        try:
-            out[key.strip()] = yaml.safe_load(value) if value.strip() else value
-        except yaml.YAMLError:
-            out[key.strip()] = value
+        key = key.strip()
+        if not sep or not key:
+            raise InputError(f"expects KEY=VALUE, got {pair!r}", Location("--set"))
+        name = f"--set {key}"
+        parsed = load_yaml_text(value, name) if value.strip() else value
+        out[key] = Given(parsed, Location(name))
     return out
+
+
+def plain(overrides: dict[str, object]) -> dict[str, object]:
+    """The values of ``parse_overrides`` without their locations."""
+    from gaitc.reader import Given
+
+    return {k: v.value if isinstance(v, Given) else v for k, v in overrides.items()}
 
 
 def load_input(
@@ -75,17 +108,33 @@ def load_input(
     rate: float | None = None,
     duration: float | None = None,
     overrides: dict[str, object] | None = None,
+    *,
+    window: float | None = None,
 ):
-    """(Trajectory, Profile) for a gait (name or YAML path) or a compiled sequence (.json/.csv)."""
+    """(Trajectory, Profile) for a gait (name or YAML path) or a compiled sequence (.json/.csv).
+
+    ``rate`` and ``duration`` are the options' values (errors about them name ``--rate`` and
+    ``--duration``); ``overrides`` those of ``parse_overrides``; ``window`` the ``--window`` to
+    check against the gait's length.
+    """
+    from gaitc.reader import given
     from gaitc.sequence_io import is_sequence_file
 
     if is_sequence_file(spec):
-        if duration is not None or overrides:
-            raise InputError("--duration and --set apply to gait files, not to compiled sequences")
-        return _load_sequence(spec, profile, rate)
-    from gaitc.compiler import compile_gait
+        if duration is not None:
+            raise InputError(f"applies to gait files, not to compiled sequences ({spec})", Location("--duration"))
+        for value in (overrides or {}).values():
+            where = getattr(value, "where", Location("--set"))
+            raise InputError(f"applies to gait files, not to compiled sequences ({spec})", where)
+        traj, prof = _load_sequence(spec, profile, rate)
+    else:
+        from gaitc.compiler import compile_gait
 
-    return compile_gait(spec, profile, rate=rate, duration=duration, overrides=overrides)
+        traj, prof = compile_gait(spec, profile, rate=None if rate is None else given(rate, "--rate"),
+                                  duration=None if duration is None else given(duration, "--duration"),
+                                  overrides=overrides)
+    check_window(window, traj.duration)
+    return traj, prof
 
 
 def _load_sequence(spec: str, profile_spec: str | None, rate: float | None):
@@ -110,16 +159,36 @@ def _load_sequence(spec: str, profile_spec: str | None, rate: float | None):
 
 
 def friction_option(func: Callable) -> Callable:
-    return click.option("--friction", type=Quantity("number"), metavar="MU",
+    return click.option("--friction", type=Quantity("number", **limits.FRICTION), metavar="MU",
                         help="Floor friction coefficient (default: the gait's environment.friction, "
                              "else 0.3).")(func)
 
 
 def window_option(func: Callable) -> Callable:
     """--window: the torque averaging window of the sustained peak (check, plot, simulate, ...)."""
-    return click.option("--window", type=Quantity("time"), default="20ms", show_default=True, metavar="S",
-                        help="Averaging window of the sustained torque peak, the value compared with the "
-                             "limit (0: unsmoothed).")(func)
+    return click.option("--window", type=Quantity("time", **limits.WINDOW), default="20ms", show_default=True,
+                        metavar="S", help="Averaging window of the sustained torque peak, the value compared "
+                        "with the limit (0: unsmoothed; at most 1 s and shorter than the gait).")(func)
+
+
+def check_window(window: float | None, duration: float) -> None:
+    """A torque window must be shorter than the gait it averages (its bound is ``limits.WINDOW``)."""
+    if window is not None and window > 0 and not window < duration:
+        raise InputError(f"the torque window ({window:g} s) must be shorter than the gait ({duration:g} s)",
+                         Location("--window"))
+
+
+def check_target(target, traj, profile) -> None:
+    """Refuse a target the profile cannot drive (a bus-servo target on a profile without
+    ``servo.ticks``, an R/C target without ``servo.pulse`` ...) before any long work: the target
+    renders the first two frames, clamped to the servos' ranges, and its own error is raised."""
+    from gaitc.calibration import clamp_angles
+    from gaitc.trajectory import Trajectory
+
+    head = slice(0, min(traj.samples, 2))
+    probe = Trajectory(traj.time[head], clamp_angles(traj.angles[head], profile), traj.joints, traj.rate,
+                       traj.provenance, None if traj.s is None else traj.s[head], dict(traj.meta))
+    target.render(probe, profile)
 
 
 def friction_model_option(func: Callable) -> Callable:

@@ -7,6 +7,7 @@ import sys
 import click
 
 from gaitc.cli.common import (
+    check_target,
     duration_option,
     estimator_options,
     friction_option,
@@ -61,16 +62,18 @@ def command(gait: str, profile: str | None, target: str | None, output: str | No
     """
     from gaitc.check import render_findings, run_checks
     from gaitc.cli.output import warn
-    from gaitc.errors import ExitCode
+    from gaitc.errors import ExitCode, Location
     from gaitc.fileio import check_output, write_atomic
+    from gaitc.reader import Given
 
     values = parse_overrides(overrides)
     if friction is not None:
-        values["friction"] = friction
-    traj, prof = load_input(gait, profile, rate, duration, values or None)
+        values["friction"] = Given(friction, Location("--friction"))
+    tgt = _target_for(target, output)
+    traj, prof = load_input(gait, profile, rate, duration, values or None, window=window)
     if output:
         check_output(output)  # before the check's work: a missing folder, an input as the output
-    tgt = _target_for(target, output)
+    check_target(tgt, traj, prof)  # a profile the target cannot drive: before the long check
     report = run_checks(traj, prof, None, friction_model=friction_model, window=window,
                         purpose="wire" if tgt.kind == "wire" else "file", target=tgt.name)
     if not report.ok:

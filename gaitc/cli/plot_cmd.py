@@ -74,7 +74,7 @@ def _size(text: str | None) -> tuple[float, float] | None:
               help="Comma-separated plots: angles (with each servo's range), torques (with the limit), "
                    "shape (body snapshots).")
 @click.option("--at", "at_text", metavar="T1,T2,...", help="Snapshot times for the shape plot, e.g. 0s,1.5s,3s.")
-@click.option("--snapshots", default=4, show_default=True, metavar="N",
+@click.option("--snapshots", type=click.IntRange(1, 100), default=4, show_default=True, metavar="N",
               help="Number of evenly spread snapshots when --at is not given.")
 @click.option("--animate", is_flag=True, help="Write a GIF of the body moving (with -o FIG.gif).")
 @click.option("--fps", type=click.FloatRange(1, 50), default=15.0, show_default=True,
@@ -112,11 +112,9 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
         raise InputError(f"--animate writes a GIF: give -o FILE.gif, not {output!r}")
     elif suffix not in (".png", ".svg", ".pdf"):
         raise InputError(f"-o {output}: the figure is written as .png, .svg or .pdf (or .gif with --animate)")
-    if friction is not None and not friction >= 0:
-        raise InputError(f"--friction must be >= 0, got {friction:g}")
     what = _what(what_text)
     size = _size(size_text)
-    traj, prof = load_input(gait, profile, rate, duration, parse_overrides(overrides) or None)
+    traj, prof = load_input(gait, profile, rate, duration, parse_overrides(overrides) or None, window=window)
     check_output(output)
     est, sustained = _estimate(traj, prof, friction, friction_model, window,
                                needed=animate or "torques" in what or "shape" in what)

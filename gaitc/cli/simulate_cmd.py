@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 
 import click
@@ -18,6 +19,7 @@ from gaitc.cli.common import (
     set_option,
     window_option,
 )
+from gaitc.limits import SLOPE
 
 
 def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
@@ -44,25 +46,26 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
 @click.option("--export-mjcf", "export", metavar="FILE", help="Write the MJCF model of the scene (profile, "
               "floor, bars, slope; keyframe 'start' = the rest pose the run starts from).")
 @click.option("--export-only", is_flag=True, help="With --export-mjcf: write the model and do not run.")
-@click.option("--obstacle-height", "heights", type=Quantity("length"), multiple=True, metavar="H",
+@click.option("--obstacle-height", "heights", type=Quantity("length", minimum=0.0), multiple=True, metavar="H",
               help="Put a bar of height H across the path (repeatable; the chapter's Fig. 13 bar is "
               "8cm).")
-@click.option("--obstacle-distance", "distances", type=Quantity("length"), multiple=True, metavar="D",
+@click.option("--obstacle-distance", "distances", type=Quantity("length", minimum=0.0), multiple=True, metavar="D",
               help="Gap between the body's initial footprint and each bar's near face (default 3cm).")
-@click.option("--obstacle-width", type=Quantity("length"), metavar="W",
+@click.option("--obstacle-width", type=Quantity("length", positive=True), metavar="W",
               help="Bar thickness along the path (default: equal to its height, a square bar).")
 @click.option("--toward", type=click.Choice(["auto", "forward", "backward", "left", "right"]), default="auto",
               show_default=True, help="Side the bars and the uphill face; auto: where a short flat pre-run "
               "of the gait moves the body.")
-@click.option("--slope", type=Quantity("angle"), metavar="A", help="Floor incline, uphill toward --toward "
+@click.option("--slope", type=Quantity("angle", **SLOPE), metavar="A", help="Floor incline, uphill toward --toward "
               "(default: the gait's environment.slope, else 0).")
 @friction_option
-@click.option("--timestep", type=Quantity("time"), default="1ms", show_default=True,
+@click.option("--timestep", type=Quantity("time", positive=True), default="1ms", show_default=True,
               help="Physics time step.")
 @click.option("--integrator", type=click.Choice(["implicitfast", "implicit", "Euler", "RK4"]),
               default="implicitfast", show_default=True)
 @click.option("--solver", type=click.Choice(["Newton", "CG", "PGS"]), default="Newton", show_default=True)
-@click.option("--iterations", type=int, default=100, show_default=True, help="Constraint solver iterations.")
+@click.option("--iterations", type=click.IntRange(1, 100_000), default=100, show_default=True,
+              help="Constraint solver iterations.")
 @click.option("--cone", type=click.Choice(["elliptic", "pyramidal"]), default="elliptic", show_default=True,
               help="Friction cone.")
 @click.option("--condim", type=click.Choice(["1", "3", "4", "6"]), default="3", show_default=True,
@@ -70,22 +73,23 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
 @click.option("--solref", metavar="'TC DAMP'", help="Contact softness: time constant s and damping ratio "
               "(default '0.005 1').")
 @click.option("--solimp", metavar="'D0 DW W'", help="Contact impedance (default '0.9 0.95 0.001').")
-@click.option("--kp", type=float, metavar="N_M_PER_RAD",
+@click.option("--kp", type=Quantity("number", positive=True), metavar="N_M_PER_RAD",
               help="Servo stiffness for every joint (default: stall_torque / stall_deflection per joint, "
               "from the profile).")
-@click.option("--stall-deflection", type=Quantity("angle"), metavar="A",
+@click.option("--stall-deflection", type=Quantity("angle", positive=True), metavar="A",
               help="The servos' yield at stall for every joint instead of the profile's servo.stall_deflection "
               "(kp = stall torque / A).")
-@click.option("--kv", type=float, metavar="N_M_S_PER_RAD", help="Servo damping for every joint (default: "
-              "critical for the lighter side of the body).")
-@click.option("--armature", type=float, default=1e-4, show_default=True, metavar="KG_M2",
+@click.option("--kv", type=Quantity("number", positive=True), metavar="N_M_S_PER_RAD",
+              help="Servo damping for every joint (default: critical for the lighter side of the body).")
+@click.option("--armature", type=Quantity("number", minimum=0.0), default=1e-4, show_default=True, metavar="KG_M2",
               help="Reflected rotor inertia per joint.")
-@click.option("--settle", type=Quantity("time"), default="1s", show_default=True,
+@click.option("--settle", type=Quantity("time", minimum=0.0, maximum=60.0), default="1s", show_default=True,
               help="Time holding the first pose so the body comes to rest before the gait starts.")
 @click.option("--interpolation", type=click.Choice(["linear", "hold"]), default="linear", show_default=True,
               help="Servo targets between samples: linear, or held until the next frame (as a controller).")
 @window_option
-@click.option("--tracking-tolerance", type=Quantity("angle"), default="10deg", show_default=True,
+@click.option("--tracking-tolerance", type=Quantity("angle", positive=True, maximum=math.pi), default="10deg",
+              show_default=True,
               help="Tracking error that counts as lost tracking when it lasts 0.1 s or more.")
 @click.option("--no-estimate", is_flag=True, help="Do not run the built-in estimator for the ratio column.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
@@ -117,7 +121,7 @@ def command(gait: str, profile: str | None, rate: float | None, duration: float 
         raise InputError(f"give one --obstacle-distance, or one per --obstacle-height ({len(heights)})")
     require_mujoco()
     values = parse_overrides(overrides)
-    traj, prof = load_input(gait, profile, rate, duration, values or None)
+    traj, prof = load_input(gait, profile, rate, duration, values or None, window=window)
     from gaitc.fileio import check_output
 
     for path in (export, plot):

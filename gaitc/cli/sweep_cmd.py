@@ -12,12 +12,15 @@ from gaitc.cli.common import duration_option, estimator_options, profile_option,
 def setup_for(gait: str, profile: str | None, rate: float | None, duration: float | None,
               overrides: tuple[str, ...], friction_model: str, window: float, series: tuple[int, ...] = ()):
     """(Setup, Profile) shared by sweep and tune: the gait file resolved, the profile loaded."""
-    from gaitc.analysis.evaluate import Setup
+    from dataclasses import replace
+
+    from gaitc.analysis.evaluate import Setup, _without_conflicts
     from gaitc.analysis.grid import canonical_key
-    from gaitc.cli.common import parse_overrides
+    from gaitc.cli.common import check_window, parse_overrides, plain
     from gaitc.errors import InputError
-    from gaitc.plan import DEFAULT_PROFILE, load_gait
+    from gaitc.plan import DEFAULT_PROFILE, load_gait, resolve
     from gaitc.profile import load_profile
+    from gaitc.reader import given
     from gaitc.sequence_io import is_sequence_file
 
     if is_sequence_file(gait):
@@ -25,8 +28,14 @@ def setup_for(gait: str, profile: str | None, rate: float | None, duration: floa
                          "or a built-in gait name")
     gait_file = load_gait(gait)
     prof = load_profile(profile or gait_file.profile or DEFAULT_PROFILE)
-    base = {canonical_key(k): v for k, v in parse_overrides(overrides).items()}
-    return Setup(str(gait_file.path.resolve()), prof, rate, duration, base, friction_model, window, series), prof
+    located = {canonical_key(k): v for k, v in parse_overrides(overrides).items()}
+    # the fixed part read once, so that its errors name --set/--rate/--duration (not one row per point)
+    doc = _without_conflicts(gait_file.doc, located)  # as every point is compiled
+    plan = resolve(replace(gait_file, doc=doc), prof, rate=None if rate is None else given(rate, "--rate"),
+                   duration=None if duration is None else given(duration, "--duration"), overrides=located)
+    check_window(window, plan.duration)
+    return Setup(str(gait_file.path.resolve()), prof, rate, duration, plain(located), friction_model, window,
+                 series), prof
 
 
 def _fmt_margin(m: float) -> str:

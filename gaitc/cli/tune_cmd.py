@@ -65,20 +65,18 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
     from gaitc.analysis.grid import canonical_key, parse_interval
     from gaitc.analysis.tune import tune
     from gaitc.cli.sweep_cmd import _Progress, setup_for
-    from gaitc.errors import ExitCode, InputError
+    from gaitc.errors import ExitCode, InputError, Location
     from gaitc.units import parse_quantity
 
     key = canonical_key(key_text)
     dimension, lo, hi = parse_interval(within, key)
     tol = None
     if tolerance is not None:
-        tol = parse_quantity(tolerance, dimension)
+        tol = parse_quantity(tolerance, dimension, Location("--tolerance"))
         if not tol > 0:
-            raise InputError(f"--tolerance must be greater than zero, got {tolerance}")
+            raise InputError(f"must be greater than zero, got {tolerance}", Location("--tolerance"))
     if output and Path(output).suffix.lower() not in (".yaml", ".yml"):
         raise InputError(f"-o {output}: a tuned gait file is YAML (.yaml)")
-    if friction is not None and not friction >= 0:
-        raise InputError(f"--friction must be >= 0, got {friction:g}")
     setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window)
     if output:
         from gaitc.fileio import check_output
