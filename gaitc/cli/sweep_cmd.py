@@ -10,17 +10,20 @@ from gaitc.cli.common import duration_option, estimator_options, profile_option,
 
 
 def setup_for(gait: str, profile: str | None, rate: float | None, duration: float | None,
-              overrides: tuple[str, ...], friction_model: str, window: float, series: tuple[int, ...] = ()):
-    """(Setup, Profile) shared by sweep and tune: the gait file resolved, the profile loaded."""
-    from dataclasses import replace
+              overrides: tuple[str, ...], friction_model: str, window: float, series: tuple[int, ...] = (),
+              probe: dict[str, float] | None = None):
+    """(Setup, Profile) shared by sweep and tune: the gait file resolved, the profile loaded.
 
-    from gaitc.analysis.evaluate import Setup, _without_conflicts
+    The fixed part (``--set``, ``--rate``, ``--duration``, ``--window``) is read once with one point
+    of the grid (``probe``): an error about an option is bad input (exit 2) naming the option, not a
+    failed row at every point; errors that depend on the point stay the rows' own.
+    """
+    from gaitc.analysis.evaluate import Setup
     from gaitc.analysis.grid import canonical_key
-    from gaitc.cli.common import check_window, parse_overrides, plain
+    from gaitc.cli.common import parse_overrides, plain
     from gaitc.errors import InputError
-    from gaitc.plan import DEFAULT_PROFILE, load_gait, resolve
+    from gaitc.plan import DEFAULT_PROFILE, load_gait
     from gaitc.profile import load_profile
-    from gaitc.reader import given
     from gaitc.sequence_io import is_sequence_file
 
     if is_sequence_file(gait):
@@ -29,13 +32,34 @@ def setup_for(gait: str, profile: str | None, rate: float | None, duration: floa
     gait_file = load_gait(gait)
     prof = load_profile(profile or gait_file.profile or DEFAULT_PROFILE)
     located = {canonical_key(k): v for k, v in parse_overrides(overrides).items()}
-    # the fixed part read once, so that its errors name --set/--rate/--duration (not one row per point)
-    doc = _without_conflicts(gait_file.doc, located)  # as every point is compiled
-    plan = resolve(replace(gait_file, doc=doc), prof, rate=None if rate is None else given(rate, "--rate"),
-                   duration=None if duration is None else given(duration, "--duration"), overrides=located)
-    check_window(window, plan.duration)
+    _refuse_bad_options(gait_file, prof, rate, duration, located, probe or {}, window)
     return Setup(str(gait_file.path.resolve()), prof, rate, duration, plain(located), friction_model, window,
                  series), prof
+
+
+def _refuse_bad_options(gait_file, prof, rate, duration, located: dict, probe: dict, window: float) -> None:
+    """Compile-read one point as every point is read; raise the errors located at an option."""
+    from dataclasses import replace
+
+    from gaitc.analysis.evaluate import _without_conflicts
+    from gaitc.analysis.grid import ENVIRONMENT_KEYS
+    from gaitc.cli.common import check_window
+    from gaitc.errors import InputError, InputErrors
+    from gaitc.plan import resolve
+    from gaitc.reader import given
+
+    values = {**located, **{k: v for k, v in probe.items() if k not in ENVIRONMENT_KEYS}}
+    try:
+        plan = resolve(replace(gait_file, doc=_without_conflicts(gait_file.doc, values)), prof,
+                       rate=None if rate is None else given(rate, "--rate"),
+                       duration=None if duration is None else given(duration, "--duration"), overrides=values)
+    except InputError as exc:
+        errors = exc.errors if isinstance(exc, InputErrors) else [exc]
+        options = [e for e in errors if e.location is not None and e.location.file.startswith("--")]
+        if options:
+            raise options[0] if len(options) == 1 else InputErrors(options) from None
+        return
+    check_window(window, plan.duration)
 
 
 def _fmt_margin(m: float) -> str:
@@ -181,7 +205,8 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         from gaitc.plot import require_matplotlib
 
         require_matplotlib()
-    setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window)
+    setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window,
+                            probe=grid(axes)[0])
     joints = parse_joints(joint_text, prof)
     if plot_path and joints and len(axes) == 1 and count <= 12:
         from dataclasses import replace

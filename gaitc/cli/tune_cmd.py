@@ -77,7 +77,7 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
             raise InputError(f"must be greater than zero, got {tolerance}", Location("--tolerance"))
     if output and Path(output).suffix.lower() not in (".yaml", ".yml"):
         raise InputError(f"-o {output}: a tuned gait file is YAML (.yaml)")
-    setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window)
+    setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window, probe={key: lo})
     if output:
         from gaitc.fileio import check_output
 
