@@ -28,7 +28,7 @@ BROKEN_GAITS = [
     (GOOD.replace("duration: 4 s", "duration: -3 s"), "5:35", "greater than zero"),
     (GOOD.replace("waves: 1", "waves: 0"), "4:8", "greater than zero"),
     (GOOD.replace("waves: 1", "waves: 101"), "4:8", "must be at most 100, got 101"),
-    (GOOD.replace("duration: 4 s", "duration: 1e308 s"), "5:35", "samples"),
+    (GOOD.replace("duration: 4 s", "duration: 1e12 s"), "5:35", "samples"),
     (GOOD.replace("waves: 1", "waves: many"), "4:8", "finite number"),
     (GOOD + "rate: 0 Hz\n", "6:7", "greater than zero"),
     (GOOD.replace("duration: 4 s", "duration: 1e9 s") + "rate: 1000 Hz\n", "6:7", "samples"),

@@ -21,14 +21,18 @@ motion: {speed: 5 cm/s, duration: 0.8 s, ramp: 0.1 s}
 BAD_OPTIONS = [
     (["--rate", "0"], "--rate: must be greater than zero"),
     (["--rate", "-5"], "--rate: must be greater than zero"),
-    (["--rate", "1e308"], "--rate: must be at most"),
+    (["--rate", "1e308"], "--rate: '1e308' is too large"),
+    (["--rate", "1e6"], "--rate: must be at most 1e+04 Hz"),
     (["--rate", "fast"], "--rate: cannot read 'fast' as a frequency"),
     (["--duration", "0"], "--duration: must be greater than zero"),
-    (["--duration", "1e308"], "--duration: 1e+308 s at"),
+    (["--duration", "1e308"], "--duration: '1e308' is too large"),
+    (["--duration", "1e12"], "--duration: 1e+12 s at 30 Hz is"),
     (["--window", "20"], "--window: must be at most 1 s, got '20' (a bare number is in s)"),
-    (["--window", "1e308"], "--window: must be at most 1 s"),
+    (["--window", "1e308"], "--window: '1e308' is too large"),
+    (["--window", "1e12"], "--window: must be at most 1 s"),
     (["--window", "-5ms"], "--window: must be at least 0 s"),
-    (["--friction", "1e308"], "--friction: must be at most 5"),
+    (["--friction", "1e308"], "--friction: '1e308' is too large"),
+    (["--friction", "1e12"], "--friction: must be at most 5"),
     (["--friction", "-0.1"], "--friction: must be at least 0"),
     (["--set", "amplitud=20deg"], "--set amplitud: unknown key 'amplitud' (did you mean 'amplitude'?)"),
     (["--set", "amplitude=20"], "--set amplitude: must be at most 360 deg, got 20 (a bare number is in radians"),
@@ -62,7 +66,8 @@ def test_a_bad_option_value_is_exit_2_naming_the_option(tmp_path, command, args,
     (["--rate", "0"], "--rate: must be greater than zero"),
     (["--window", "20"], "--window: must be at most 1 s"),
     (["--set", "amplitud=20deg"], "--set amplitud: unknown key 'amplitud' (did you mean 'amplitude'?)"),
-    (["--duration", "1e308"], "--duration: 1e+308 s at"),
+    (["--duration", "1e308"], "--duration: '1e308' is too large"),
+    (["--duration", "1e12"], "--duration: 1e+12 s at 30 Hz is"),
 ])
 def test_every_command_reads_the_shared_options_alike(tmp_path, monkeypatch, command, args, message):
     monkeypatch.chdir(tmp_path)
@@ -82,7 +87,7 @@ def test_window_must_be_shorter_than_the_gait(tmp_path):
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["--settle", "1e308"], "--settle: must be at most 60 s"),
+    (["--settle", "1e12"], "--settle: must be at most 60 s"),
     (["--timestep", "0"], "--timestep: must be greater than zero"),
     (["--kp", "nan"], "--kp: cannot read 'nan'"),
     (["--kv", "-1"], "--kv: must be greater than zero"),
@@ -129,8 +134,9 @@ def test_the_python_api_names_its_arguments():
 
 @pytest.mark.parametrize(("patch", "where", "message"), [
     (("waves: 1", "waves: 101"), "4:8: waves", "must be at most 100, got 101"),
-    (("duration: 0.8 s", "duration: 1e308 s"), "5:35: motion.duration", "samples"),
-    (("duration: 0.8 s", "duration: 1e308 s, ramp: 0 s}\nrate: 1e308 Hz\n#"), "6:7: rate", "must be at most"),
+    (("duration: 0.8 s", "duration: 1e12 s"), "5:35: motion.duration", "1e+12 s at 30 Hz is"),
+    (("duration: 0.8 s", "duration: 1e308 s"), "5:35: motion.duration", "too large"),
+    (("waves: 1", "waves: 1\nrate: 1e6 Hz"), "5:7: rate", "must be at most 1e+04 Hz"),
     (("waves: 1", "waves: 1\nrate: 0 Hz"), "5:7: rate", "must be greater than zero"),
 ])
 def test_huge_and_out_of_range_file_values_are_exit_2_with_a_location(tmp_path, patch, where, message):
