@@ -255,9 +255,9 @@ class Case:
                      for x in opts[k:k + 2])
 
 
-def profile_names(custom: bool = True) -> list[str]:
-    """Every built-in profile, then (``custom``) the calibrated test robots."""
-    return [*builtin_profiles(), *(sorted(CUSTOM_PROFILES) if custom else [])]
+def profile_names() -> list[str]:
+    """Every built-in profile, then the calibrated test robots."""
+    return [*builtin_profiles(), *sorted(CUSTOM_PROFILES)]
 
 
 @st.composite

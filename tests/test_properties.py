@@ -299,7 +299,7 @@ def assert_same_findings(a: list[dict], b: list[dict]) -> None:
                 assert math.isclose(fa[key], fb[key], rel_tol=1e-6, abs_tol=1e-9), (key, fa, fb)
 
 
-@pytest.mark.parametrize("profile", gs.profile_names(custom=False))
+@pytest.mark.parametrize("profile", gs.profile_names())
 @SETTINGS
 @given(data=st.data())
 def test_checking_the_compiled_json_gives_the_findings_of_the_yaml(robots, profile, data):
@@ -321,7 +321,7 @@ def test_checking_the_compiled_json_gives_the_findings_of_the_yaml(robots, profi
         assert_same_findings(json.loads(json_out)["findings"], report["findings"])
 
 
-@pytest.mark.parametrize("profile", gs.profile_names(custom=False))
+@pytest.mark.parametrize("profile", gs.profile_names())
 @SETTINGS
 @given(data=st.data())
 def test_compiling_the_compiled_json_gives_the_bytes_of_the_yaml(robots, profile, data):
