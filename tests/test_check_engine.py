@@ -117,7 +117,8 @@ def test_within_the_band_of_the_limit_is_a_warning_not_a_silent_pass() -> None:
     (f,) = check_torque(at(0.65), t, p, band=0.25)
     assert (f.code, f.severity, f.joint) == ("torque-near-limit", "warning", 0)
     assert f.value == pytest.approx(0.65) and f.limit == pytest.approx(0.8)
-    assert "within the estimator's ±25 %" in f.message and "verify with `gaitc check --engine mujoco`" in f.message
+    assert "within the estimator's measured error" in f.message and "as low as 0.80x" in f.message
+    assert "verify with `gaitc check --engine mujoco`" in f.message
     assert check_torque(at(0.63), t, p, band=0.25) == []
     assert check_torque(at(0.65), t, p, band=0.0) == []  # an exact engine: a pass is a pass
     (e,) = check_torque(at(0.85), t, p, band=0.25)  # over the limit: the error, not also a warning

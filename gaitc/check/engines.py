@@ -33,11 +33,12 @@ if TYPE_CHECKING:
     from gaitc.dynamics import Environment
     from gaitc.kinematics import Frames
 
-#: The estimator's measured accuracy: its sustained peaks are within +-25 % of MuJoCo's 20 ms-smoothed
-#: peaks of the same trajectory on the same body (issue 12's comparison; the measured figures and
-#: their limits are in docs/dynamics.md, "Against a physics engine"). A sustained peak within this
-#: share of the limit may be over it in truth.
-ESTIMATOR_BAND = 0.25
+#: The estimator's measured accuracy where it reads low: the lowest ratio of its largest joint's
+#: sustained peak to MuJoCo's 20 ms-smoothed peak over both halves of the fidelity matrix
+#: (``benchmarks/estimator_vs_mujoco.py --matrix``, docs/dynamics.md: 0.65x tuning, 0.47x held-out).
+ESTIMATOR_LOWEST_RATIO = 0.47
+#: A sustained peak that, read this share higher, would pass the limit may be over it in truth.
+ESTIMATOR_BAND = 1.0 / ESTIMATOR_LOWEST_RATIO - 1.0
 #: s: a load a servo carries for less than this is a spike (the saturation rule of ``gaitc simulate``)
 SPIKE = 0.1
 #: a peak of which at least this share is gone when the torque is averaged over SPIKE is an impact

@@ -74,8 +74,9 @@ def check_torque(
                 out.append(joint_finding(
                     "torque-near-limit", "warning",
                     f"sustained torque {v:.3f} N m at t={time[worst]:.3f} s is {v / limit[j]:.0%} of the limit "
-                    f"{limit[j]:.3f} N m, within {who}'s ±{100 * band:g} % (it may be up to "
-                    f"{v * (1 + band):.3f} N m{what}): verify with `gaitc check --engine mujoco`",
+                    f"{limit[j]:.3f} N m, within {who}'s measured error (it has read as low as "
+                    f"{1 / (1 + band):.2f}x of the true peak: it may be up to {v * (1 + band):.3f} N m{what}): "
+                    f"verify with `gaitc check --engine mujoco`",
                     j, joint.name, time=float(time[worst]), value=v, limit=float(limit[j]), unit="N m",
                 ))
             continue
