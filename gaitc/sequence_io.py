@@ -134,12 +134,12 @@ def choose_profile(seq: SequenceFile, explicit: Profile | None, spec: str | None
         given = profile_hash(explicit)
         if given == embedded_hash:
             return explicit, notes, None
-        mismatch = (f"{_given(explicit, spec)}, hash {given}) is not the robot {seq.file} was compiled for "
+        mismatch = (f"{_given(explicit, spec)}hash {given}) is not the robot {seq.file} was compiled for "
                     f"({robot.name}, hash {embedded_hash})")
         return explicit, notes, mismatch
     if explicit is not None:
         if seq.profile_hash and explicit.digest and seq.profile_hash != explicit.digest:
-            mismatch = (f"{_given(explicit, spec)}, file hash {explicit.digest}) is not the profile {seq.file} "
+            mismatch = (f"{_given(explicit, spec)}file hash {explicit.digest}) is not the profile {seq.file} "
                         f"records ({seq.profile_name or '?'}, file hash {seq.profile_hash})")
             return explicit, notes, mismatch
         return explicit, notes, None
@@ -150,9 +150,9 @@ def choose_profile(seq: SequenceFile, explicit: Profile | None, spec: str | None
 
 
 def _given(profile: Profile, spec: str | None) -> str:
-    """``--profile SPEC (NAME`` as a message begins when naming the explicit profile."""
+    """``--profile SPEC (NAME, `` or ``--profile NAME (`` as a message begins naming the explicit profile."""
     if spec and spec != profile.name:
-        return f"--profile {spec} ({profile.name}"
+        return f"--profile {spec} ({profile.name}, "
     return f"--profile {profile.name} ("
 
 
