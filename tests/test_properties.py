@@ -127,6 +127,12 @@ def decode_json(data: bytes, p: Profile) -> np.ndarray:
     return np.array(doc["angles"], dtype=float)
 
 
+def decode_ros2(data: bytes, p: Profile) -> np.ndarray:
+    doc = yaml.safe_load(data)
+    assert doc["joint_names"] == [j.name for j in p.joints]
+    return np.array([pt["positions"] for pt in doc["points"]], dtype=float)
+
+
 def decode_script(data: bytes, p: Profile, traj: Trajectory) -> np.ndarray:
     timeline, _, _ = run_maestro_script(data.decode("ascii"))
     return frames_by_channel(p, [timeline[t] for t in sorted(timeline)])
@@ -149,6 +155,7 @@ DECODERS = {
     "lx16a": lambda d, p, t: decode_lx16a(d, p, _period(t)),
     "maestro-script": decode_script,
     "arduino": decode_arduino,
+    "ros2-trajectory": lambda d, p, t: decode_ros2(d, p),
 }
 
 

@@ -60,6 +60,7 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "gaitc.targets.dynamixel1",
     "gaitc.targets.lx16a",
     "gaitc.targets.arduino",
+    "gaitc.targets.ros2_trajectory",
 )
 
 TARGETS: Registry[Target] = Registry("target", BUILTIN_MODULES, "gaitc.targets")
