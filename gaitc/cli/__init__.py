@@ -29,6 +29,7 @@ COMMANDS: dict[str, str] = {
     "sweep": "gaitc.cli.sweep_cmd",
     "tune": "gaitc.cli.tune_cmd",
     "simulate": "gaitc.cli.simulate_cmd",
+    "export-urdf": "gaitc.cli.export_urdf_cmd",
 }
 
 _HELP = {
@@ -42,6 +43,7 @@ _HELP = {
     "sweep": "Run compile + check over a grid of gait parameters.",
     "tune": "Find the value of one gait parameter that passes every check.",
     "simulate": "Simulate a gait in MuJoCo (sim extra).",
+    "export-urdf": "Write a profile's chain as URDF (RViz, ros2_control).",
 }
 
 

@@ -1,0 +1,25 @@
+"""``gaitc export-urdf PROFILE -o FILE``: the profile's chain as URDF (gaitc.sim.urdf)."""
+
+from __future__ import annotations
+
+import click
+
+
+@click.command("export-urdf")
+@click.argument("profile")
+@click.option("-o", "--output", required=True, metavar="FILE", help="Where to write the URDF (.urdf).")
+def command(profile: str, output: str) -> None:
+    """Write PROFILE's links, joints and servo limits as URDF for RViz and ros2_control.
+
+    PROFILE is a profile file or a built-in name (`gaitc list profiles`)."""
+    from gaitc.cli.output import printable
+    from gaitc.fileio import check_output, write_atomic
+    from gaitc.profile import load_profile
+    from gaitc.sim.urdf import build_urdf
+
+    prof = load_profile(profile)
+    check_output(output)
+    text = build_urdf(prof)
+    write_atomic(output, text.encode())
+    click.echo(f"wrote {output}: URDF of {printable(prof.name)} ({len(prof.links)} links, "
+               f"{len(prof.joints)} joints)", err=True)
