@@ -136,3 +136,14 @@ def test_cli_writes_the_file_and_refuses_bad_input(tmp_path):
     assert not (tmp_path / "x.urdf").exists()
     code, _, err = run_cli(["export-urdf", "chen2007-spatial", "-o", str(tmp_path / "no" / "x.urdf")])
     assert code == 2 and "does not exist" in err
+
+
+def test_a_hostile_profile_name_stays_a_name():
+    """A name that would end an XML comment ('-->') or open an element stays the robot's name attribute."""
+    from dataclasses import replace
+
+    hostile = replace(load_profile("chen2007-spatial"), name='x --> <link name="evil"/> <!-- "&')
+    root = parse(hostile)
+    assert root.get("name") == hostile.name
+    assert [el.get("name") for el in root.iter("link")] == [el.get("name") for el in parse(
+        load_profile("chen2007-spatial")).iter("link")]

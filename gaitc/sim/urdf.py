@@ -53,7 +53,8 @@ def build_urdf(profile: Profile) -> str:
     ranges = joint_ranges(profile)
     root = ET.Element("robot", name=profile.name or "robot")
     root.append(ET.Comment(
-        f" gaitc export-urdf: profile {profile.name} ({profile.digest or 'no digest'}); link frames: x toward "
+        # the name stays in the escaped attribute above: in a comment a '--' in it could end the comment
+        f" gaitc export-urdf: profile hash {profile.digest or 'none'}; link frames: x toward "
         "the head, y left, z up when flat; joint j at the tail end of link j; limits are joint angles "
         "(servo range through the calibration) "))
     for k, link in enumerate(profile.links):
