@@ -165,6 +165,22 @@ def start_stream(*args: str) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True, env=ENV)
 
 
+def interrupt_mid_stream(tmp_path: Path, profile, protocol: str, profile_arg: str, *extra: str):
+    """(exit code, stderr, stopped emulator) of ``gaitc stream`` of a 20 s sequence sent SIGINT once
+    frames have arrived (mid-stream for sure, however long a busy machine takes to start it)."""
+    seq = tmp_path / "seq.csv"
+    write_sequence(seq, profile, 50, 20.0)
+    emu = ThreadEmulator(protocol, profile)
+    try:
+        proc = start_stream(str(seq), "--port", emu.port, "--profile", profile_arg, *extra)
+        emu.wait_for(lambda: emu.controller.stats.frames >= 5 or proc.poll() is not None, "frames to arrive")
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=30)
+    finally:
+        emu.stop()
+    return proc.returncode, err, emu
+
+
 def per_channel(rows, channels: list[int]) -> np.ndarray:
     """Record rows -> (N, J) values, channel by channel in the profile's order."""
     cols = [[v for _, ch, v, _ in rows if ch == c] for c in channels]
@@ -377,19 +393,9 @@ def test_ctrl_c_mid_stream_sends_the_stop_state(tmp_path: Path, end: str) -> Non
         (tmp_path / "home.yaml").write_text(HOME_PROFILE)
         profile_name, protocol, extra = str(tmp_path / "home.yaml"), "maestro", []
     profile = load_profile(profile_name)
-    seq = tmp_path / "seq.csv"
-    write_sequence(seq, profile, 50, 20.0)
-    emu = ThreadEmulator(protocol, profile)
-    try:
-        proc = start_stream(str(seq), "--port", emu.port, "--profile", profile_name, *extra)
-        # mid-stream for sure: once frames have arrived (a busy machine may take long to start)
-        emu.wait_for(lambda: emu.controller.stats.frames >= 5 or proc.poll() is not None, "frames to arrive")
-        proc.send_signal(signal.SIGINT)
-        _out, err = proc.communicate(timeout=30)
-    finally:
-        emu.stop()
+    returncode, err, emu = interrupt_mid_stream(tmp_path, profile, protocol, profile_name, *extra)
     summary = emu.controller.summary()
-    assert proc.returncode == 130, err
+    assert returncode == 130, err
     assert "Traceback" not in err
     found = re.search(r"interrupted \(SIGINT\); stop state sent \((holding the last pose|going home), "
                       r"(\d+) frame\(s\)\); (\d+) of (\d+) frames sent", err)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import io
 import re
-import signal
 from pathlib import Path
 
 import numpy as np
@@ -22,14 +21,14 @@ from gaitc.profile import load_profile
 from gaitc.stream import safety, session
 from gaitc.stream.progress import Progress
 from gaitc.stream.transport import TransportError
-from tests.helpers import FakeClock, ThreadEmulator, bus_snake_yaml, trajectory_of, with_controller
+from tests.helpers import FakeClock, bus_snake_yaml, trajectory_of, with_controller
 from tests.test_stream_e2e import (
     Emulator,
     assert_within_range,
     expected_units,
+    interrupt_mid_stream,
     no_temp_files,
     per_channel,
-    start_stream,
     stream_on_fake_clock,
     write_sequence,
 )
@@ -241,18 +240,9 @@ def test_lx16a_stream_ends_unloaded(tmp_path: Path, lx16a) -> None:
 
 def test_lx16a_ctrl_c_unloads_after_the_stop_state(tmp_path: Path, lx16a) -> None:
     profile, path = lx16a()
-    seq = tmp_path / "seq.csv"
-    write_sequence(seq, profile, 50, 20.0)
-    emu = ThreadEmulator("lx16a", profile)
-    try:
-        proc = start_stream(str(seq), "--port", emu.port, "--profile", path)
-        emu.wait_for(lambda: emu.controller.stats.frames >= 5 or proc.poll() is not None, "frames to arrive")
-        proc.send_signal(signal.SIGINT)
-        _out, err = proc.communicate(timeout=30)
-    finally:
-        emu.stop()
+    returncode, err, emu = interrupt_mid_stream(tmp_path, profile, "lx16a", path)
     summary = emu.controller.summary()
-    assert proc.returncode == 130, err
+    assert returncode == 130, err
     assert "Traceback" not in err and "torque could not be switched off" not in err
     found = re.search(r"stop state sent \(holding the last pose, (\d+) frame\(s\)\); (\d+) of \d+ frames sent", err)
     assert found, err
