@@ -167,12 +167,12 @@ def test_elastic_split_matches_enumeration_of_the_loaded_set():
     k = np.full(12, 2e4)
     load, moment = 9.0, 0.2
     truth = _brute_force_split(X, Z, owner, k, load, moment, joints_x, compliance, tau0)
-    chain = Chain(joints_x[None, :], np.zeros((1, J)), np.zeros((1, J)), np.ones((1, J)), compliance, tau0[None, :])
-    got = split_planar(X[None, :], Z[None, :], owner, k, np.array([load]), np.array([moment]), chain, N_links, 0.05)
+    chain = Chain(joints_x[:, None], None, None, np.ones(J), compliance, tau0[:, None])  # (J, T) layout
+    got = split_planar(X[:, None], Z[:, None], owner, k, np.array([load]), np.array([moment]), chain, N_links, 0.05)
     assert truth is not None
-    assert np.allclose(got.normal[0], truth, atol=1e-6 * load)
-    assert got.normal[0].sum() == pytest.approx(load)
-    assert (got.normal[0] * X).sum() == pytest.approx(moment)
+    assert np.allclose(got.normal[:, 0], truth, atol=1e-6 * load)
+    assert got.normal[:, 0].sum() == pytest.approx(load)
+    assert (got.normal[:, 0] * X).sum() == pytest.approx(moment)
 
 
 # ----------------------------------------------------------------------------- a fall

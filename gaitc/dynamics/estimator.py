@@ -431,7 +431,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         Fx, Fz, dL = fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0)
         chain = Chain(jx, None, None, ay, robot.compliance, tau0)
         split = split_planar(X, Z, owner, stiffness, Fz, -h * Fx - dL, chain, N, robot.reach,
-                             None if before is None else before.active, like=before, points_first=True)
+                             None if before is None else before.active, like=before)
         return split, (fx, fz, mom, Fx, Fz, dL)
 
     def friction(split, Fx: np.ndarray, V: np.ndarray | None) -> tuple[_LineSupports, fr.LineFriction]:

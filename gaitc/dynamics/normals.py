@@ -25,7 +25,10 @@ flexibility ``B^T C B`` among the loaded points comes from six suffix sums over 
 nothing of size J x J is formed), then computes the torques (prefix sums over the links) and the
 sag at every candidate point (suffix sums over the joints) in O(J + P), and moves points whose
 force went negative out and points the sag pushes into the floor in. Most instants settle in one
-or two iterations; the few that cycle are finished by a primal active-set method that cannot.
+or two iterations; that exchange can cycle, so the planar split goes on from there with a primal
+active-set method (steps that keep every force >= 0, one point in or out per round: the energy
+falls every round). The general split finishes the instants still unsettled by a primal method
+on the bounds with the balance as a penalty, batched over those instants.
 When the required centre of pressure is outside every support's reach the body cannot be held
 (it tips): the supports give what they can and the rest is ``unbalanced``.
 """
@@ -451,55 +454,129 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
 def _primal(P: _Problem, rows: np.ndarray, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The instants the primal-dual iteration left unsettled, by a primal active-set method on
     the bound constraints (it cannot cycle), with the balance as a stiff penalty (so the body's
-    balance is met where it can be and the rest is left unbalanced). Returns (N (R, P), unbalanced)."""
+    balance is met where it can be and the rest is left unbalanced). Returns (N (R, P), unbalanced).
+
+    Every instant's problem is packed (its candidates, at most the 24 lowest; padding: a unit
+    diagonal, never free) and the method runs over all of them at once (``_nonnegative``)."""
     R, Pn = cand.shape
     N = np.zeros((R, Pn))
     unb = np.zeros((R, 3))
     m = P.m
-    for i, r in enumerate(rows):
-        idx = np.flatnonzero(cand[i])
-        if idx.size > 24:  # the 24 lowest: a primal method is for the few stubborn instants
-            idx = np.sort(idx[np.argsort(P.Z[r, idx], kind="stable")[:24]])
-        n = idx.size
-        if n == 0:
-            unb[i, :m] = -P.target[r, :m]
-            continue
-        rr = np.array([r])
-        Xa, Ya = P.X[r, idx][None], P.Y[r, idx][None]
-        H = P.flexibility(rr, Xa, Ya, P.owner[idx][None])[0] if P.chain is not None else np.zeros((n, n))
-        H[np.arange(n), np.arange(n)] += P.inv_k[idx]
-        E = np.stack([np.ones(n), P.X[r, idx], P.Y[r, idx]])[:m]
-        e = P.target[r, :m]
-        scale = np.abs(np.diag(H)).max() * 1e-7
-        w = 1.0 / (scale * np.array([1.0] + [max(float(np.abs(E[1:]).max()), 1e-3) ** -2] * (m - 1)))
-        Q = H + (E.T * w) @ E
-        q = P.Z[r, idx] + P.sag0[r, idx] - E.T @ (w * e)
-        free = np.zeros(n, dtype=bool)
-        x = np.zeros(n)
-        for _ in range(4 * n + 10):
-            grad = Q @ x + q
-            cand_in = ~free & (grad < -1e-14 * (1 + np.abs(q).max()))
-            if not cand_in.any():
-                break
-            free[np.argmin(np.where(cand_in, grad, np.inf))] = True
-            for _ in range(n + 1):
-                y = np.zeros(n)
-                F = np.flatnonzero(free)
-                y[F] = np.linalg.lstsq(Q[np.ix_(F, F)], -q[F], rcond=None)[0]
-                if (y[F] >= 0).all():
-                    x = y
-                    break
-                neg = F[y[F] < 0]
-                ratio = x[neg] / (x[neg] - y[neg])
-                k = int(np.argmin(ratio))
-                x = x + ratio[k] * (y - x)
-                free[neg[k]] = False
-                x[neg[k]] = 0.0
-                x = np.maximum(x, 0.0)
-        N[i, idx] = x
-        got = E @ x
-        unb[i, :m] = got - e
+    if R == 0:
+        return N, unb
+    over = cand.sum(axis=1) > 24
+    if over.any():  # the 24 lowest: a primal method is for the few stubborn instants
+        cand = cand.copy()
+        for i in np.flatnonzero(over):
+            idx = np.flatnonzero(cand[i])
+            cand[i] = False
+            cand[i, idx[np.argsort(P.Z[rows[i], idx], kind="stable")[:24]]] = True
+    idx, valid, counts = _pack_rows(cand)
+    n = idx.shape[1]
+    Xa = np.take_along_axis(P.X[rows], idx, axis=1) * valid
+    Ya = np.take_along_axis(P.Y[rows], idx, axis=1) * valid
+    both = valid[:, :, None] & valid[:, None, :]
+    if P.chain is not None:
+        H = np.where(both, P.flexibility(rows, Xa, Ya, P.owner[idx]), 0.0)
+    else:
+        H = np.zeros((R, n, n))
+    d = np.arange(n)
+    H[:, d, d] += np.where(valid, P.inv_k[idx], 0.0)
+    E = np.stack([valid.astype(float), Xa, Ya][:m], axis=1)  # (R, m, n)
+    e = P.target[rows, :m]
+    scale = np.abs(H[:, d, d]).max(axis=1) * 1e-7
+    span = np.maximum(np.abs(E[:, 1:]).max(axis=(1, 2)), 1e-3) if m > 1 else np.ones(R)
+    w = 1.0 / (scale[:, None] * np.concatenate([np.ones((R, 1)), np.repeat((span ** -2)[:, None], m - 1, axis=1)],
+                                                axis=1))  # (R, m)
+    Q = H + np.einsum("rmi,rm,rmj->rij", E, w, E)
+    Q[:, d, d] += np.where(valid, 0.0, 1.0)
+    Q = np.where(both | (d[:, None] == d[None, :]), Q, 0.0)
+    f = np.take_along_axis(P.Z[rows], idx, axis=1) + np.take_along_axis(P.sag0[rows], idx, axis=1)
+    q = np.where(valid, f - np.einsum("rmi,rm->ri", E, w * e), 0.0)
+    x = _nonnegative(Q, q, valid, counts)
+    ri, ki = np.nonzero(valid)
+    N[ri, idx[ri, ki]] = x[ri, ki]
+    none = counts == 0
+    unb[:, :m] = np.einsum("rmi,ri->rm", E, x) - e
+    unb[none, :m] = -e[none]
     return N, unb
+
+
+def _nonnegative(Q: np.ndarray, q: np.ndarray, valid: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """x >= 0 minimising ``x Q x / 2 + q x`` for many small problems at once: Q (R, K, K) SPD, q (R, K),
+    valid (R, K) the variables (the others stay 0), n (R,) how many.
+
+    A primal active-set method (Lawson-Hanson): from x = 0, free the variable of most negative
+    gradient; solve on the free set; step back to the first bound a negative component crosses
+    and fix it there, until the free set's solution is >= 0; again until no gradient is negative
+    (at most 4 n + 10 frees, n + 1 steps back after each). Each round takes one step of every
+    problem not yet done, with one batched solve (fixed variables: unit rows)."""
+    R, K = q.shape
+    x = np.zeros((R, K))
+    free = np.zeros((R, K), dtype=bool)
+    tol = 1e-14 * (1.0 + np.abs(q).max(axis=1))
+    outer = np.zeros(R, dtype=np.int64)
+    inner = np.zeros(R, dtype=np.int64)
+    adding = np.ones(R, dtype=bool)
+    live = n > 0
+    while live.any():
+        a = np.flatnonzero(live & adding)
+        if a.size:
+            spent = outer[a] >= 4 * n[a] + 10
+            live[a[spent]] = False
+            a = a[~spent]
+            outer[a] += 1
+            grad = np.einsum("rij,rj->ri", Q[a], x[a]) + q[a]
+            cin = ~free[a] & valid[a] & (grad < -tol[a, None])
+            has = cin.any(axis=1)
+            live[a[~has]] = False
+            a, cin, grad = a[has], cin[has], grad[has]
+            free[a, np.argmin(np.where(cin, grad, np.inf), axis=1)] = True
+            adding[a] = False
+            inner[a] = 0
+        s = np.flatnonzero(live & ~adding)
+        if s.size == 0:
+            continue
+        tired = inner[s] >= n[s] + 1
+        adding[s[tired]] = True
+        s = s[~tired]
+        if s.size == 0:
+            continue
+        F = free[s]
+        y = _lstsq(Q[s], np.where(F, -q[s], 0.0), F)
+        neg = F & (y < 0)
+        ok = ~neg.any(axis=1)
+        x[s[ok]] = y[ok]
+        adding[s[ok]] = True
+        b = np.flatnonzero(~ok)
+        if b.size:
+            r = s[b]
+            xb, yb, nb = x[r], y[b], neg[b]
+            ratio = np.where(nb, xb / np.where(nb, xb - yb, 1.0), np.inf)
+            k = np.argmin(ratio, axis=1)
+            xb = xb + ratio[np.arange(b.size), k][:, None] * (yb - xb)
+            free[r, k] = False
+            xb[np.arange(b.size), k] = 0.0
+            x[r] = np.maximum(xb, 0.0)
+            inner[r] += 1
+    return x
+
+
+def _lstsq(Q: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """y with y_F the least-squares solution of Q_FF y_F = b_F (singular values below machine
+    precision times the size dropped, as ``np.linalg.lstsq``) and 0 elsewhere, for many systems:
+    Q (R, K, K) symmetric, b (R, K), F (R, K) bool. The fixed rows are set apart with a unit diagonal
+    scaled to Q's largest entry (so they neither set nor fall below the cut-off)."""
+    K = b.shape[1]
+    eye = np.eye(K, dtype=bool)
+    M = np.where(F[:, :, None] & F[:, None, :], Q, 0.0)
+    big = np.abs(M).max(axis=(1, 2))
+    M[:, eye] = np.where(F, M[:, eye], np.where(big > 0, big, 1.0)[:, None])
+    u, sv, vt = np.linalg.svd(M)
+    cut = np.finfo(float).eps * F.sum(axis=1)[:, None] * sv[:, :1]
+    inv = np.where(sv > cut, 1.0 / np.where(sv > 0, sv, 1.0), 0.0)
+    c = np.einsum("rki,rk->ri", u, b) * inv
+    return np.where(F, np.einsum("rik,ri->rk", vt, c), 0.0)
 
 
 # ------------------------------------------------------------------------------ planar bodies
@@ -540,14 +617,12 @@ class _PlanarProblem:
     """The planar split's data in (points | joints, time) layout."""
 
     def __init__(self, X, Z, owner, stiffness, load, moment, chain: Chain | None, links: int,
-                 like: _PlanarProblem | None = None, points_first: bool = False):
-        """``like``: a problem of the same body and poses (only the loads differ): its geometry is
-        reused. ``points_first``: X, Z (P, T) and the chain's X, tau0 (J, T), ay (J,) already."""
-        tr = (lambda a: np.ascontiguousarray(a)) if points_first else (lambda a: np.ascontiguousarray(a.T))
-        shape = X.shape if points_first else X.shape[::-1]
-        same = like is not None and like.X.shape == shape and (like.chain is None) == (chain is None)
-        self.X = like.X if same else tr(X)  # (P, T)
-        self.Z = like.Z if same else tr(Z)
+                 like: _PlanarProblem | None = None):
+        """X, Z (P, T), the chain's X, tau0 (J, T) and ay (J,). ``like``: a problem of the same body
+        and poses (only the loads differ): its geometry is reused."""
+        same = like is not None and like.X.shape == X.shape and (like.chain is None) == (chain is None)
+        self.X = like.X if same else np.ascontiguousarray(X)  # (P, T)
+        self.Z = like.Z if same else np.ascontiguousarray(Z)
         self.owner = owner
         self.sorted_owner = bool(np.all(np.diff(owner) >= 0))
         self.inv_k = 1.0 / stiffness
@@ -562,15 +637,15 @@ class _PlanarProblem:
         if same:
             self.ay, self.cp, self.Xj, self.S2, self.S1, self.S0 = like.ay, like.cp, like.Xj, like.S2, like.S1, like.S0
         else:
-            self.ay = chain.ay if points_first else (chain.ay[0] if chain.ay.ndim == 2 else chain.ay)  # (J,)
+            self.ay = chain.ay  # (J,)
             self.cp = chain.compliance * self.ay
-            self.Xj = tr(chain.X)  # (J, T)
+            self.Xj = np.ascontiguousarray(chain.X)  # (J, T)
             self.S2 = _suffix_rows(self.cp[:, None])[:, 0]  # (J + 1,)
             v = np.empty((2, *self.Xj.shape))
             np.multiply(-self.cp[:, None], self.Xj, out=v[0])
             np.multiply(self.cp[:, None] * self.Xj, self.Xj, out=v[1])
             self.S1, self.S0 = _suffix_stack(v)  # (J + 1, T) each
-        self.tau0 = tr(chain.tau0)
+        self.tau0 = np.ascontiguousarray(chain.tau0)
         self._f0 = self.sag(self.tau0, slice(None), plus=self.Z)  # Z + sag0, in one buffer
 
     @property
@@ -812,47 +887,44 @@ def _schur(Y, E0, E1, Xk, valid, two, e0, e1):
 
 def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
                  moment: np.ndarray, chain: Chain | None, links: int, reach: float,
-                 active: np.ndarray | None = None, iterations: int = 40, like: Split | None = None,
-                 points_first: bool = False, fallback: bool = True) -> Split:
+                 active: np.ndarray | None = None, iterations: int = 60, like: Split | None = None,
+                 exchange: int = 3, fallback: bool = True) -> Split:
     """``split_normals`` for a planar body (Y = 0, pitch axes): the same forces, faster.
 
-    X, Z (T, P) m rest coordinates; moment (T,) N m the needed sum N X; others as split_normals.
+    Every array is laid out (points | joints, time): X, Z (P, T) m rest coordinates; load (T,) N;
+    moment (T,) N m the needed sum N X; chain: X, tau0 (J, T), ay (J,) (Y, ax unused); active (P, T);
+    the split's normal, active (P, T) and torque (J, T). Others as ``split_normals``.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
-    points_first: X, Z, active (P, T), the chain's X, tau0 (J, T) and ay (J,), and the split's
-    normal, active (P, T) and torque (J, T) in that layout too (no transposes).
-    fallback: finish the instants still unsettled after ``iterations`` rounds with the primal
-    method (False: leave them as they are -- a warm start needs no more).
+
+    The loaded sets: ``exchange`` rounds of the primal-dual exchange (every point whose force went
+    negative out, every point pushed into the floor in: most instants settle there), then a primal
+    active-set method from where that left each instant: step toward the new set's forces only as
+    far as every force stays >= 0 (the point that reaches 0 leaves), else add the point pushed
+    deepest into the floor. Its energy falls every round, so it cannot cycle. Instants still
+    unsettled after ``iterations`` rounds (none seen) are finished by ``_primal`` (fallback False:
+    leave them as they are -- a warm start needs no more).
     """
-    T, Pn = X.shape[::-1] if points_first else X.shape
+    Pn, T = X.shape
     if links > ELASTIC_LINKS:
         chain = None  # a very long body: the floor's springs alone share its load (see the note)
     if active is None and T >= 64:
         # the loaded sets change slowly: settle every 8th instant first, start the others from there
         sub = np.arange(0, T, 8)
-        if points_first:
-            ch = None if chain is None else Chain(chain.X[:, sub], chain.Y, chain.ax, chain.ay,
-                                                  chain.compliance, chain.tau0[:, sub])
-            Xs, Zs = X[:, sub], Z[:, sub]
-            guess = Zs < Zs.min(axis=0) + 10 * FLOOR_SINK
-        else:
-            ch = None if chain is None else Chain(chain.X[sub], chain.Y[sub], chain.ax[sub], chain.ay[sub],
-                                                  chain.compliance, chain.tau0[sub])
-            Xs, Zs = X[sub], Z[sub]
-            guess = Zs < Zs.min(axis=1, keepdims=True) + 10 * FLOOR_SINK
+        ch = None if chain is None else Chain(chain.X[:, sub], chain.Y, chain.ax, chain.ay,
+                                              chain.compliance, chain.tau0[:, sub])
+        Xs, Zs = X[:, sub], Z[:, sub]
+        guess = Zs < Zs.min(axis=0) + 10 * FLOOR_SINK
         # (two rounds suffice for a start: the full set's first round corrects the rest)
         first = split_planar(Xs, Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, guess,
-                             points_first=points_first, iterations=2, fallback=False)
+                             iterations=2, fallback=False)
         near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
-        active = first.active[:, near] if points_first else first.active[near]
-    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem,
-                          points_first)
+        active = first.active[:, near]
+    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem)
     Zp = prob.Z
     zmin = Zp.min(axis=0)
     cand = Zp < zmin + max(reach, 4 * FLOOR_SINK)
     if active is None:
         active = Zp < zmin + 4 * FLOOR_SINK
-    elif not points_first:
-        active = np.ascontiguousarray(active.T)
     A = active & cand
     N = np.zeros((Pn, T))
     lam = np.zeros((2, T))
@@ -860,11 +932,11 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     tau = np.zeros((max(links - 1, 0), T))
     loaded = prob.load > 0
     todo = np.flatnonzero(loaded)
-    history: list[int] = []
+    held = np.zeros((Pn, T))  # the primal method's forces: >= 0, balanced where they can be
+    feasible = np.zeros(T, dtype=bool)  # ``held`` is set
     for it in range(iterations):
-        history.append(todo.size)
-        if todo.size == 0 or (len(history) > 10 and history[-1] >= history[-10]):
-            break  # no longer settling: the primal method below finishes these
+        if todo.size == 0:
+            break
         full = todo.size == T
         cols = todo
         at = slice(None) if full else cols  # the columns, as a view when all
@@ -896,19 +968,8 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
             best = score.argmin(axis=0)
             has = np.isfinite(score[best, np.arange(t.size)])
             grow[best[has], t[has]] = True
-        if it >= 3:
-            # careful from here on (the full exchange can cycle): points out, else points in;
-            # after 12 rounds one at a time
-            out = drop.any(axis=0)
-            grow &= ~out[None, :]
-            if it >= 12:
-                worst = np.where(drop, Nc, np.inf).argmin(axis=0)
-                most = np.where(grow, gaps, np.inf).argmin(axis=0)
-                pick = grow.any(axis=0)
-                drop = np.zeros_like(drop)
-                drop[worst[out], np.flatnonzero(out)] = True
-                grow = np.zeros_like(grow)
-                grow[most[pick], np.flatnonzero(pick)] = True
+        if it >= exchange:
+            drop, grow = _primal_step(Nc, drop, grow, gaps, held, feasible, cols, tol_n)
         new = (Ac & ~drop) | grow
         done = (new == Ac).all(axis=0)
         if full:  # every column: take the new arrays as they are
@@ -950,7 +1011,47 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         if prob.chain is not None:
             tau[:, todo] = gen.torque(np.ascontiguousarray(N[:, todo].T), local).T
     torque = tau if prob.chain is not None else None
-    if points_first:
-        return Split(N, N > 0, unbalanced, floor, torque, prob)
-    Nt = np.ascontiguousarray(N.T)
-    return Split(Nt, Nt > 0, unbalanced, floor, None if torque is None else np.ascontiguousarray(torque.T), prob)
+    return Split(N, N > 0, unbalanced, floor, torque, prob)
+
+
+def _primal_step(Nc: np.ndarray, drop: np.ndarray, grow: np.ndarray, gaps: np.ndarray, held: np.ndarray,
+                 feasible: np.ndarray, cols: np.ndarray, tol_n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One round of the primal active-set method at samples ``cols`` (each (P, R) but ``held``,
+    ``feasible``, which are updated in place): from the new set's forces ``Nc``, the points to drop
+    and add.
+
+    Where no force went negative the forces are taken (``held``) and the point pushed deepest into
+    the floor is added (one at a time: the method's energy then falls every round). Where some did
+    and ``held`` is set, the step from ``held`` toward ``Nc`` stops where the first force reaches
+    0 and that point leaves (the others stay); before ``held`` is set every point whose force
+    went negative leaves at once (a set that holds the load must be found first)."""
+    out = drop.any(axis=0)
+    has = feasible[cols]
+    settled = ~out
+    if settled.any():
+        s = np.flatnonzero(settled)
+        held[:, cols[s]] = Nc[:, s]
+        feasible[cols[s]] = True
+        pick = grow[:, s].any(axis=0)
+        most = np.where(grow[:, s], gaps[:, s], np.inf).argmin(axis=0)
+        grow = np.zeros_like(grow)
+        grow[most[pick], s[pick]] = True
+    else:
+        grow = np.zeros_like(grow)
+    step = out & has
+    if step.any():
+        s = np.flatnonzero(step)
+        c = cols[s]
+        Nh, Ny, d = held[:, c], Nc[:, s], drop[:, s]
+        down = d & (Ny < Nh)
+        ratio = np.where(down, Nh / np.where(down, Nh - Ny, 1.0), np.inf)
+        k = ratio.argmin(axis=0)
+        r = np.minimum(ratio[k, np.arange(s.size)], 1.0)
+        moved = Nh + r * (Ny - Nh)
+        np.maximum(moved, 0.0, out=moved)
+        moved[k, np.arange(s.size)] = 0.0
+        held[:, c] = moved
+        keep = np.zeros_like(d)
+        keep[k, np.arange(s.size)] = True
+        drop[:, s] = d & (keep | ~down)  # the point that reaches 0, and those already at or below it
+    return drop, grow
