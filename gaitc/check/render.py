@@ -64,26 +64,36 @@ def render_findings(report: Report, console: Console | None = None, max_rows: in
             console.print(f"... and {more} more", markup=False, highlight=False)
         console.print(verdict, markup=False, highlight=False)
         return
-    from rich.table import Table
+    from gaitc.cli.tables import Column, show_table
 
     if findings:
-        table = Table(title="Findings", title_justify="left")
-        for col in ("severity", "code", "where", "time", "value", "limit", "message"):
-            table.add_column(col, overflow="fold")
-        for f in shown:
-            cells = (f.severity, f.code, f.where, _time(f.time), format_value(f.value, f.unit),
-                     format_value(f.limit, f.unit), f.message)
-            table.add_row(*(markup(c) for c in cells), style=_STYLE[f.severity])
-        console.print(table)
+        columns = [Column("severity", label=""), *(Column(head) for head in ("code", "where", "time", "value",
+                                                                             "limit", "message"))]
+        rows = [[(c, _STYLE[f.severity]) for c in (f.severity, f.code, f.where, _time(f.time),
+                                                    format_value(f.value, f.unit), format_value(f.limit, f.unit),
+                                                    f.message)] for f in shown]
+        show_table(console, "Findings", columns, rows, heading=(0, 1))
         if more > 0:
             console.print(f"... and {more} more")
     console.print(verdict, style="bold green" if report.ok else "bold red")
 
 
+# the joints table's columns; ORDER: the figures that decide the verdict first (torque, speed,
+# acceleration, servo angles against their limits), the context after them
+_JOINT_COLUMNS = (
+    ("joint", "right", None), ("chapter", "right", None), ("name", "left", None), ("axis", "left", None),
+    ("torque N m", "right", "torque N m"), ("limit", "right", "torque limit"), ("raw", "right", "raw peak"),
+    ("rms", "right", None), ("t peak", "right", "peak at s"), ("peak from", "left", None),
+    ("speed °/s", "right", None), ("limit", "right", "speed limit"), ("accel °/s²", "right", None),
+    ("angle range °", "right", None), ("servo range °", "right", None), ("margin °", "right", None),
+)
+ORDER = (0, 4, 5, 10, 11, 12, 13, 15, 2, 14, 9, 8, 6, 7, 3, 1)
+VERDICT_COLUMNS = 8  # joint, torque and its limit, speed and its limit, acceleration, angle range, margin
+
+
 def _joint_cells(report: Report) -> tuple[list[str], list[list[tuple[str, bool]]]]:
     """Column heads and, per joint, (cell text, over-limit?) pairs for the joints table."""
-    heads = ["joint", "chapter", "name", "axis", "torque N m", "limit", "raw", "rms", "t peak", "peak from",
-             "speed °/s", "limit", "accel °/s²", "angle range °", "servo range °", "margin °"]
+    heads = [head for head, _, _ in _JOINT_COLUMNS]
     rows = []
     for j in report.joints:
         deg = math.degrees
@@ -145,13 +155,10 @@ def render_report(report: Report, console: Console) -> None:
             console.print(line, markup=False, highlight=False, soft_wrap=True)
         console.print(printable(_totals(report)), markup=False, highlight=False, soft_wrap=True)
     else:
-        from rich.table import Table
+        from gaitc.cli.tables import Column, show_table
 
-        table = Table(title=markup(title), title_justify="left")
-        for h in heads:
-            table.add_column(h, justify="right" if h not in ("name", "axis", "peak from") else "left")
-        for r in rows:
-            table.add_row(*(f"[bold red]{markup(c)}[/]" if bad else markup(c) for c, bad in r))
-        console.print(table)
+        columns = [Column(head, justify, label) for head, justify, label in _JOINT_COLUMNS]  # type: ignore[arg-type]
+        cells = [[(c, "bold red") if bad else c for c, bad in r] for r in rows]
+        show_table(console, title, columns, cells, order=ORDER, required=VERDICT_COLUMNS, heading=(0, 2))
         console.print(markup(_totals(report)), highlight=False)
     render_findings(report, console)

@@ -50,17 +50,14 @@ def is_terminal() -> bool:
 
 
 def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
-    """A rich table on a terminal; otherwise a '# title' line, a header line and tab-separated rows."""
+    """A table that fits the terminal (``gaitc.cli.tables``); otherwise a '# title' line, a header line and
+    tab-separated rows."""
     if is_terminal():
         from rich.console import Console
-        from rich.table import Table
 
-        table = Table(title=markup(title), title_justify="left")
-        for col in columns:
-            table.add_column(markup(col))
-        for row in rows:
-            table.add_row(*(markup(c) for c in row))
-        Console().print(table)
+        from gaitc.cli.tables import Column, show_table
+
+        show_table(Console(), title, [Column(str(c)) for c in columns], [[str(c) for c in row] for row in rows])
         return
     print(f"# {printable(title)}")
     print("\t".join(printable(c) for c in columns))
