@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 from gaitc.check.findings import Finding
 from gaitc.check.report import Report
 from gaitc.cli.output import markup, printable
+from gaitc.cli.tables import Cell, Column, show_table
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -64,8 +65,6 @@ def render_findings(report: Report, console: Console | None = None, max_rows: in
             console.print(f"... and {more} more", markup=False, highlight=False)
         console.print(verdict, markup=False, highlight=False)
         return
-    from gaitc.cli.tables import Column, show_table
-
     if findings:
         columns = [Column("severity", label=""), *(Column(head) for head in ("code", "where", "time", "value",
                                                                              "limit", "message"))]
@@ -81,11 +80,11 @@ def render_findings(report: Report, console: Console | None = None, max_rows: in
 # the joints table's columns; ORDER: the figures that decide the verdict first (torque, speed,
 # acceleration, servo angles against their limits), the context after them
 _JOINT_COLUMNS = (
-    ("joint", "right", None), ("chapter", "right", None), ("name", "left", None), ("axis", "left", None),
-    ("torque N m", "right", "torque N m"), ("limit", "right", "torque limit"), ("raw", "right", "raw peak"),
-    ("rms", "right", None), ("t peak", "right", "peak at s"), ("peak from", "left", None),
-    ("speed °/s", "right", None), ("limit", "right", "speed limit"), ("accel °/s²", "right", None),
-    ("angle range °", "right", None), ("servo range °", "right", None), ("margin °", "right", None),
+    Column("joint", "right"), Column("chapter", "right"), Column("name"), Column("axis"),
+    Column("torque N m", "right"), Column("limit", "right", "torque limit"), Column("raw", "right", "raw peak"),
+    Column("rms", "right"), Column("t peak", "right", "peak at s"), Column("peak from"),
+    Column("speed °/s", "right"), Column("limit", "right", "speed limit"), Column("accel °/s²", "right"),
+    Column("angle range °", "right"), Column("servo range °", "right"), Column("margin °", "right"),
 )
 ORDER = (0, 4, 5, 10, 11, 12, 13, 15, 2, 14, 9, 8, 6, 7, 3, 1)
 VERDICT_COLUMNS = 8  # joint, torque and its limit, speed and its limit, acceleration, angle range, margin
@@ -93,7 +92,7 @@ VERDICT_COLUMNS = 8  # joint, torque and its limit, speed and its limit, acceler
 
 def _joint_cells(report: Report) -> tuple[list[str], list[list[tuple[str, bool]]]]:
     """Column heads and, per joint, (cell text, over-limit?) pairs for the joints table."""
-    heads = [head for head, _, _ in _JOINT_COLUMNS]
+    heads = [c.head for c in _JOINT_COLUMNS]
     rows = []
     for j in report.joints:
         deg = math.degrees
@@ -155,10 +154,7 @@ def render_report(report: Report, console: Console) -> None:
             console.print(line, markup=False, highlight=False, soft_wrap=True)
         console.print(printable(_totals(report)), markup=False, highlight=False, soft_wrap=True)
     else:
-        from gaitc.cli.tables import Column, show_table
-
-        columns = [Column(head, justify, label) for head, justify, label in _JOINT_COLUMNS]  # type: ignore[arg-type]
-        cells = [[(c, "bold red") if bad else c for c, bad in r] for r in rows]
-        show_table(console, title, columns, cells, order=ORDER, required=VERDICT_COLUMNS, heading=(0, 2))
+        styled: list[list[Cell]] = [[(c, "bold red") if bad else c for c, bad in r] for r in rows]
+        show_table(console, title, _JOINT_COLUMNS, styled, order=ORDER, required=VERDICT_COLUMNS, heading=(0, 2))
         console.print(markup(_totals(report)), highlight=False)
     render_findings(report, console)
