@@ -277,8 +277,9 @@ def _controller(top: Reader, n: int) -> Controller | None:
     if r.has("protocol"):
         from gaitc.targets import TARGETS
 
-        wire = [name for name, target in TARGETS if target.kind == "wire"]
-        if protocol not in wire:
+        known = TARGETS.find(protocol)  # imports that one target, not all of them
+        if known is None or known.kind != "wire":
+            wire = [name for name, target in TARGETS if target.kind == "wire"]
             r.error(f"unknown protocol {protocol!r}{did_you_mean(protocol, wire)}; wire protocols: "
                     f"{', '.join(wire)}", "protocol")
     baud = r.integer("baud", required=True, minimum=300, maximum=20_000_000) or 9600

@@ -1,14 +1,16 @@
-"""Name -> plugin registries for gait kinds and targets.
+"""Name -> plugin registries for gait kinds and targets, discovered lazily.
 
-Built-ins are an explicit list of module names imported on first use (so ``gaitc --help`` stays
-fast); outside packages add entries through an entry-point group without touching gaitc. Each
-plugin module calls ``register`` on import.
+A registry knows its built-ins as names and module paths, so looking one up imports that one module
+and nothing else (``gaitc check`` of a gait imports one kind and its controller's one target, not
+all of them). Outside packages add entries through an entry-point group without touching gaitc;
+the group is scanned (``importlib.metadata``, itself ~30 ms to import) only when a name is not built
+in, or when every name is asked for. Each plugin module calls ``register`` on import.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from typing import Generic, TypeVar
 
 from gaitc.errors import InputError, did_you_mean
@@ -17,51 +19,85 @@ T = TypeVar("T")
 
 
 class Registry(Generic[T]):
-    """Plugins of one sort, found by name."""
+    """Plugins of one sort, found by name.
 
-    def __init__(self, what: str, builtin_modules: tuple[str, ...], entry_point_group: str) -> None:
+    builtin: name -> module that registers it on import (checked by the tests against the modules).
+    """
+
+    def __init__(self, what: str, builtin: Mapping[str, str], entry_point_group: str) -> None:
         self.what = what
-        self._builtin = builtin_modules
+        self._builtin = dict(builtin)
         self._group = entry_point_group
         self._items: dict[str, T] = {}
-        self._loaded = False
+        self._loaded = False  # the entry-point group has been scanned
+        self._scanning = False
 
     def register(self, name: str, item: T) -> T:
+        if self._scanning and name in self._builtin:
+            raise ValueError(f"{self.what} {name!r} is built in; a plug-in cannot replace it")
         if name in self._items and self._items[name] is not item:
             raise ValueError(f"{self.what} {name!r} registered twice")
         self._items[name] = item
         return item
 
-    def _load(self) -> None:
+    def _builtin_item(self, name: str) -> T | None:
+        module = self._builtin.get(name)
+        if module is None:
+            return None
+        if name not in self._items:
+            importlib.import_module(module)
+        if name not in self._items:  # the table above and the module disagree: a bug in gaitc
+            raise RuntimeError(f"module {module} did not register the built-in {self.what} {name!r}")
+        return self._items[name]
+
+    def _scan(self) -> None:
+        """Load every plugin of the entry-point group once; a broken one warns and is left out."""
         if self._loaded:
             return
         self._loaded = True
-        for module in self._builtin:
-            importlib.import_module(module)
         from importlib.metadata import entry_points
 
-        for ep in entry_points(group=self._group):
-            try:
-                ep.load()
-            except Exception as exc:  # a broken plugin must not break the built-ins
-                import warnings
+        self._scanning = True
+        try:
+            for ep in entry_points(group=self._group):
+                try:
+                    ep.load()
+                except Exception as exc:  # a broken plugin must not break the built-ins
+                    import warnings
 
-                warnings.warn(f"{self.what} plugin {ep.name!r} failed to load: {exc}", stacklevel=2)
+                    warnings.warn(f"{self.what} plugin {ep.name!r} failed to load: {exc}", stacklevel=3)
+        finally:
+            self._scanning = False
+
+    def find(self, name: str) -> T | None:
+        """The entry called ``name``, or None; the entry points are scanned only for a name not built in."""
+        if name in self._items:
+            return self._items[name]
+        item = self._builtin_item(name)
+        if item is None:
+            self._scan()
+            item = self._items.get(name)
+        return item
 
     def get(self, name: str) -> T:
-        self._load()
-        try:
-            return self._items[name]
-        except KeyError:
-            raise InputError(
-                f"unknown {self.what} {name!r}{did_you_mean(name, self._items)}; "
-                f"known: {', '.join(sorted(self._items))}"
-            ) from None
+        """The entry called ``name``; an unknown name is an ``InputError`` with the close and known names."""
+        item = self.find(name)
+        if item is None:
+            known = self.names()
+            raise InputError(f"unknown {self.what} {name!r}{did_you_mean(name, known)}; known: {', '.join(known)}")
+        return item
+
+    def __contains__(self, name: object) -> bool:
+        return isinstance(name, str) and self.find(name) is not None
 
     def names(self) -> list[str]:
-        self._load()
-        return sorted(self._items)
+        """Every name, sorted: the built-ins (without importing them) and the plugins."""
+        self._scan()
+        return sorted(set(self._builtin) | set(self._items))
 
     def __iter__(self) -> Iterator[tuple[str, T]]:
-        self._load()
+        """(name, entry) pairs sorted by name; this imports every built-in and plugin."""
+        for name in self._builtin:
+            self._builtin_item(name)
+        self._scan()
         return iter(sorted(self._items.items()))

@@ -92,8 +92,9 @@ def test_a_broken_plugin_warns_and_leaves_the_builtins(tmp_path, monkeypatch):
     monkeypatch.setattr(importlib.metadata, "entry_points", _fake_entry_points("gaitc_broken_plugin"))
     monkeypatch.setattr(TARGETS, "_items", dict(TARGETS._items))
     monkeypatch.setattr(TARGETS, "_loaded", False)
-    with pytest.warns(UserWarning, match="broken on purpose"):
-        assert get_target("maestro").name == "maestro"
+    with pytest.warns(UserWarning, match="broken on purpose"):  # the plug-ins are scanned for every name
+        assert "maestro" in TARGETS.names()
+    assert get_target("maestro").name == "maestro"
 
 
 # ----------------------------------------------------------------------------- line budget vs timing.md

@@ -17,6 +17,8 @@ from gaitc.cli.tables import Cell, Column, show_table
 if TYPE_CHECKING:
     from rich.console import Console
 
+    from gaitc.cli.output import PlainConsole
+
 MAX_ROWS = 20  # findings listed before "... and N more"
 _STYLE = {"error": "bold red", "warning": "yellow", "info": "dim"}
 
@@ -45,15 +47,15 @@ def plain_finding(f: Finding) -> str:
     return f"{f.severity}: {f.code}: {f.text}"
 
 
-def render_findings(report: Report, console: Console | None = None, max_rows: int = MAX_ROWS) -> None:
+def render_findings(report: Report, console: Console | PlainConsole | None = None, max_rows: int = MAX_ROWS) -> None:
     """The findings (errors first) as a rich table on a terminal, one plain line each otherwise.
 
     console: where to print; None prints to stderr (so a command's stdout keeps only its data).
     """
     if console is None:
-        from rich.console import Console
+        from gaitc.cli.output import console as make_console
 
-        console = Console(stderr=True)
+        console = make_console(stderr=True)
     findings = report.findings
     shown, more = findings[:max_rows], len(findings) - max_rows
     verdict = (f"check {'passed' if report.ok else 'FAILED'}: {len(report.errors)} error(s), "
@@ -140,7 +142,7 @@ def _engine(s: dict) -> str:
     return f"torques from {engine}" + (f" (±{100 * band:g} %)" if band else "")
 
 
-def render_report(report: Report, console: Console) -> None:
+def render_report(report: Report, console: Console | PlainConsole) -> None:
     """Joints table, the gait's totals, then the findings."""
     heads, rows = _joint_cells(report)
     s = report.settings

@@ -70,10 +70,9 @@ def command(gait: str, profile: str | None, friction: float | None, friction_mod
     if as_json:
         click.echo(report.to_json())
     else:
-        from rich.console import Console
-
         from gaitc.check import render_report
+        from gaitc.cli.output import console
 
-        render_report(report, Console())
+        render_report(report, console())
     if not report.ok:
         raise SystemExit(int(ExitCode.VIOLATION))

@@ -49,6 +49,44 @@ def is_terminal() -> bool:
     return sys.stdout.isatty()
 
 
+def _rich_terminal(stream: object) -> bool:
+    """Whether a rich Console on ``stream`` would call it a terminal (rich's own environment rules)."""
+    compatible = os.environ.get("TTY_COMPATIBLE", "")
+    if compatible in ("0", "1"):
+        return compatible == "1"
+    force = os.environ.get("FORCE_COLOR")
+    if force is not None:
+        return force != ""
+    try:
+        return bool(stream.isatty())  # type: ignore[attr-defined]
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
+class PlainConsole:
+    """The part of a rich ``Console`` the renderers use when the output is not a terminal: each
+    ``print`` is one plain line on stdout (or stderr), so rich (~30 ms to import) is not loaded to
+    write lines a pipe or a file receives. The renderers pass only ``printable`` text here."""
+
+    is_terminal = False
+
+    def __init__(self, stderr: bool = False) -> None:
+        self.stderr = stderr
+
+    def print(self, text: object = "", *, markup: bool | None = None, highlight: bool | None = None,
+              soft_wrap: bool | None = None, style: object = None) -> None:
+        print(text, file=sys.stderr if self.stderr else sys.stdout)
+
+
+def console(stderr: bool = False):
+    """A rich Console on a terminal, else a ``PlainConsole``: where human output is rendered."""
+    if _rich_terminal(sys.stderr if stderr else sys.stdout):
+        from rich.console import Console
+
+        return Console(stderr=stderr)
+    return PlainConsole(stderr)
+
+
 def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
     """A table that fits the terminal (``gaitc.cli.tables``); otherwise a '# title' line, a header line and
     tab-separated rows."""

@@ -1,0 +1,177 @@
+"""A fast process (issue 14, item 3): lazy registries, rich only on a terminal, nothing scanned that is
+not needed. The speed itself is a benchmark (benchmarks/scale.py); these tests hold the mechanisms."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+import io
+import json
+import os
+import pkgutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from rich.console import Console
+
+import gaitc.kinds
+import gaitc.targets
+from gaitc.check.render import render_report
+from gaitc.cli.output import PlainConsole, console
+from gaitc.errors import InputError
+from gaitc.registry import Registry
+from tests.test_check_report import NEAR, TORQUE, _report
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _registered_by(package) -> dict[str, str]:
+    """name -> module for every module of ``package`` that registers an entry on import."""
+    found = {}
+    for info in pkgutil.iter_modules(package.__path__):
+        module = importlib.import_module(f"{package.__name__}.{info.name}")
+        item = getattr(module, "TARGET", None) or getattr(module, "KIND", None)
+        if item is not None:
+            found[item.name] = module.__name__
+    return found
+
+
+@pytest.mark.parametrize("package", [gaitc.targets, gaitc.kinds])
+def test_the_builtin_table_names_every_module_that_registers(package):
+    assert _registered_by(package) == package.BUILTIN
+
+
+@pytest.mark.parametrize("package, registry", [(gaitc.targets, gaitc.targets.TARGETS),
+                                               (gaitc.kinds, gaitc.kinds.KINDS)])
+def test_each_builtin_name_finds_its_modules_entry(package, registry):
+    for name, module in package.BUILTIN.items():
+        item = registry.get(name)
+        assert item.name == name
+        assert item is (getattr(importlib.import_module(module), "TARGET", None)
+                        or importlib.import_module(module).KIND)
+
+
+def _counting_entry_points(monkeypatch, eps: list) -> list:
+    """Replace the entry-point scan by ``eps`` for group ``test.group``; the list of groups asked for."""
+    calls = []
+
+    def entry_points(**kw):
+        calls.append(kw.get("group"))
+        return eps if kw.get("group") == "test.group" else []
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
+    return calls
+
+
+HOLDER: list = []  # the registry the throw-away modules below register into
+REGISTERS = "import tests.test_fast_process as t\nt.HOLDER[0].register({name!r}, {value!r})\n"
+
+
+def _module(tmp_path, monkeypatch, name: str, source: str) -> importlib.metadata.EntryPoint:
+    """A throw-away module ``name`` (importable for this test) and an entry point naming it."""
+    (tmp_path / f"{name}.py").write_text(source)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delitem(sys.modules, name, raising=False)
+    return importlib.metadata.EntryPoint(name, name, "test.group")
+
+
+def _registry(monkeypatch, builtin: dict[str, str]) -> Registry[str]:
+    reg: Registry[str] = Registry("widget", builtin, "test.group")
+    monkeypatch.setattr(sys.modules[__name__], "HOLDER", [reg])
+    return reg
+
+
+def test_a_builtin_name_imports_its_module_alone_and_scans_no_entry_points(tmp_path, monkeypatch):
+    _module(tmp_path, monkeypatch, "_registry_alpha", REGISTERS.format(name="alpha", value="A"))
+    _module(tmp_path, monkeypatch, "_registry_beta", REGISTERS.format(name="beta", value="B"))
+    reg = _registry(monkeypatch, {"alpha": "_registry_alpha", "beta": "_registry_beta"})
+    calls = _counting_entry_points(monkeypatch, [])
+    assert reg.get("alpha") == "A" and "alpha" in reg
+    assert calls == []  # built in: the entry points were never read
+    assert "_registry_alpha" in sys.modules and "_registry_beta" not in sys.modules
+    assert reg.names() == ["alpha", "beta"] and "_registry_beta" not in sys.modules
+    assert list(reg) == [("alpha", "A"), ("beta", "B")]
+
+
+def test_an_unknown_name_scans_the_entry_points_once(tmp_path, monkeypatch):
+    ep = _module(tmp_path, monkeypatch, "_registry_gamma", REGISTERS.format(name="gamma", value="G"))
+    reg = _registry(monkeypatch, {"alpha": "_registry_never_imported"})
+    calls = _counting_entry_points(monkeypatch, [ep])
+    assert reg.get("gamma") == "G"
+    with pytest.raises(InputError, match=r"unknown widget 'gamm'.*did you mean 'gamma'.*known: alpha, gamma"):
+        reg.get("gamm")
+    assert calls == ["test.group"]  # scanned for the first name not built in, not again
+    assert "_registry_never_imported" not in sys.modules
+
+
+def test_a_plugin_cannot_replace_a_builtin(tmp_path, monkeypatch):
+    _module(tmp_path, monkeypatch, "_registry_alpha", REGISTERS.format(name="alpha", value="A"))
+    ep = _module(tmp_path, monkeypatch, "_registry_thief", REGISTERS.format(name="alpha", value="stolen"))
+    reg = _registry(monkeypatch, {"alpha": "_registry_alpha"})
+    _counting_entry_points(monkeypatch, [ep])
+    with pytest.warns(UserWarning, match="'alpha' is built in; a plug-in cannot replace it"):
+        assert reg.names() == ["alpha"]
+    assert reg.get("alpha") == "A"
+
+
+def test_a_builtin_module_that_does_not_register_its_name_is_a_bug(tmp_path, monkeypatch):
+    _module(tmp_path, monkeypatch, "_registry_silent", "")
+    reg = _registry(monkeypatch, {"alpha": "_registry_silent"})
+    with pytest.raises(RuntimeError, match="did not register"):
+        reg.get("alpha")
+
+
+def _modules_after(args: list[str], **env: str) -> tuple[set[str], str]:
+    """The modules a fresh ``gaitc ARGS`` process has imported by its end (stdout a pipe)."""
+    code = ("import sys, atexit\n"
+            "atexit.register(lambda: sys.__stderr__.write('\\nMODULES ' + ' '.join(sorted(sys.modules))))\n"
+            f"from gaitc.cli import main\nmain({args!r})\n")
+    clean = {k: v for k, v in os.environ.items() if k not in ("FORCE_COLOR", "TTY_COMPATIBLE")}
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                          env={**clean, **env}, timeout=300)
+    modules = set(proc.stderr.rpartition("MODULES ")[2].split())
+    return modules, proc.stdout
+
+
+def test_check_imports_one_kind_one_target_and_neither_rich_nor_metadata():
+    modules, out = _modules_after(["check", "sim16-wave"])
+    assert "check passed" in out
+    targets = {m for m in modules if m.startswith("gaitc.targets.") and m.count(".") == 2}
+    assert targets <= {"gaitc.targets._wire", "gaitc.targets.budget", "gaitc.targets.maestro"}  # sim16's protocol
+    kinds = {m for m in modules if m.startswith("gaitc.kinds.")}
+    assert kinds <= {"gaitc.kinds.traveling_wave", "gaitc.kinds.serpenoid"}
+    assert not {m for m in modules if m == "rich" or m.startswith(("rich.", "importlib.metadata"))}
+
+
+def test_help_imports_no_command_and_no_numpy():
+    modules, out = _modules_after(["--help"])
+    assert "Commands" in out and "check" in out
+    assert "numpy" not in modules and "gaitc.cli.check_cmd" not in modules and "yaml" not in modules
+
+
+def test_forced_colour_still_gets_rich(monkeypatch):
+    modules, out = _modules_after(["check", "sim16-wave"], FORCE_COLOR="1")
+    assert "rich.console" in modules and "check passed" in out
+
+
+def test_console_is_plain_off_a_terminal_and_rich_on_one(monkeypatch, capsys):
+    monkeypatch.delenv("FORCE_COLOR", raising=False)
+    monkeypatch.delenv("TTY_COMPATIBLE", raising=False)
+    assert isinstance(console(), PlainConsole)  # capsys: stdout is not a terminal
+    monkeypatch.setenv("TTY_COMPATIBLE", "1")
+    assert not isinstance(console(), PlainConsole)
+    monkeypatch.setenv("TTY_COMPATIBLE", "0")
+    monkeypatch.setenv("FORCE_COLOR", "1")
+    assert isinstance(console(stderr=True), PlainConsole)
+
+
+def test_plain_console_writes_what_rich_writes_off_a_terminal(capsys):
+    """rich (the renderer's former console) is the oracle for the plain report."""
+    report = _report([TORQUE, NEAR])
+    buf = io.StringIO()
+    render_report(report, Console(file=buf, force_terminal=False, width=500))
+    render_report(report, PlainConsole())
+    assert capsys.readouterr().out == buf.getvalue()
+    json.loads(report.to_json())  # the report itself is untouched
