@@ -1,6 +1,11 @@
 """How fast each target renders a long sequence, and what share of it is calibration.
 
-    python benchmarks/targets.py
+    python benchmarks/targets.py [--writers]
+
+``--writers`` (or ``writer_figures()``): the json and csv writers' joint-samples per second of CPU
+time, streamed to /dev/null as ``gaitc compile -o`` writes them, beside the goal (5 M/s, issue 14)
+and beside the writers they replaced (``json.dumps`` of lists, ``np.savetxt``) measured in the same
+run, with the peak memory of the streamed write (tracemalloc).
 
 A 20 000-frame, 8-joint sequence (11 minutes at 30 Hz) is rendered by every target that fits it;
 prints the median of 3 runs, frames per second, bytes written, and the ratio of the whole render to
@@ -43,7 +48,69 @@ def median_time(fn, runs: int = 3) -> float:
     return statistics.median(times)
 
 
+WRITER_GOAL = 5e6  # joint-samples/s, issue 14
+
+
+def _cpu(fn, runs: int = 3) -> float:
+    times = []
+    for _ in range(runs):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return statistics.median(times)
+
+
+def writer_figures(samples: int = 200_000, joints: int = 8) -> list[tuple[str, float, float, float, float]]:
+    """Per writer (json, csv): (name, M joint-samples/s streamed, goal M/s, x the old writer, peak MB)."""
+    import io
+    import json
+    import tracemalloc
+
+    from gaitc.targets import csv_file, json_file
+
+    t = np.arange(samples) / 1000.0
+    angles = 0.5 * np.sin(2 * math.pi * 0.5 * t[:, None] + np.arange(joints)[None, :])
+    traj = Trajectory(t, angles, tuple(JointInfo(f"j{k + 1}", "pitch") for k in range(joints)), 1000.0,
+                      Provenance("bench", "0" * 16, "bench", "0" * 16))
+    prof = profile(Servo((-90 * DEG, 90 * DEG), 5.0, 1.0, 0.8, pulse=(500.0, 2500.0)), list(range(joints)),
+                   "maestro", "mini12")
+    cut = Trajectory(t[:20_000], angles[:20_000], traj.joints, traj.rate, traj.provenance)
+
+    def old_json() -> None:
+        json.dumps({"time": cut.time.tolist(), "angles": cut.angles.tolist()}, separators=(",", ":"))
+
+    def old_csv() -> None:
+        np.savetxt(io.StringIO(), np.column_stack([cut.time, cut.angles]), delimiter=",", fmt="%.12g")
+
+    def drain(chunks) -> None:
+        for _ in chunks:
+            pass
+
+    rows = []
+    for name, module, old in (("json", json_file, old_json), ("csv", csv_file, old_csv)):
+        new = _cpu(lambda m=module: drain(m.stream(traj, prof)))
+        before = _cpu(old)
+        tracemalloc.start()
+        drain(module.stream(traj, prof))
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        rate = samples * joints / new
+        rows.append((name, rate / 1e6, WRITER_GOAL / 1e6, rate / (cut.samples * joints / before), peak / 2**20))
+    return rows
+
+
+def print_writers() -> None:
+    print("streamed writers (CPU time):")
+    for name, rate, goal, ratio, peak in writer_figures():
+        verdict = "ok" if rate >= goal else "BELOW GOAL"
+        print(f"  {name:<5} {rate:6.2f} M joint-samples/s (goal >= {goal:g}: {verdict}); {ratio:4.1f}x the old "
+              f"writer in this run; peak {peak:.1f} MB while streaming 1.6 M joint-samples")
+
+
 def main() -> None:
+    if "--writers" in sys.argv:
+        print_writers()
+        return
     rc = profile(Servo((-90 * DEG, 90 * DEG), 5.0, 1.0, 0.8, pulse=(500.0, 2500.0)), list(range(JOINTS)),
                  "maestro", "mini12")
     bus = profile(Servo((-90 * DEG, 90 * DEG), 5.0, 1.0, 0.8, ticks=Ticks(2048, 4096, 0, 4095)),
@@ -71,6 +138,7 @@ def main() -> None:
         total = median_time(lambda n=name: get_target(n).render(short, rc))
         print(f"{name:<15}{total:>10.3f}{300 / total:>12.0f}{len(get_target(name).render(short, rc)):>10}"
               f"{'(300 frames)':>15}")
+    print_writers()
 
 
 if __name__ == "__main__":

@@ -1,8 +1,11 @@
 """Every file gaitc writes goes through ``write_atomic``: nothing half-written, nothing destroyed.
 
 - A regular file (or a new path) is written whole or not at all: a temporary file beside the real
-  target, fsync, then rename. A symlink is kept: the file it points to is replaced (the temporary
-  sits beside that file, so the rename never crosses file systems and never replaces the link).
+  target, fsync, then rename. The data may come as chunks (an iterator of bytes, e.g. a target's
+  ``stream``): each is written as it is produced, so a long output is never whole in memory, and an
+  error while producing it leaves nothing at the path (the temporary is removed). A symlink is
+  kept: the file it points to is replaced (the temporary sits beside that file, so the rename never
+  crosses file systems and never replaces the link).
 - Anything else that stands at the path (a character device such as a serial port or /dev/null, a
   FIFO, /dev/stdout) is opened and written directly: renaming over it would destroy it.
 - The output may not be a file this run read (the gait, the profile, a sequence): ``note_input``
@@ -24,7 +27,7 @@ import re
 import secrets
 import stat
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
 from gaitc.errors import GaitcError, HardwareError, InputError
@@ -139,8 +142,9 @@ def _own_fd(path: str) -> int | None:
     return int(m.group(2)) if m.group(2) is not None else (1 if m.group(3) == "out" else 2)
 
 
-def write_atomic(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path``: atomically for a file, directly for a device or FIFO (see module doc)."""
+def write_atomic(path: str | Path, data: bytes | Iterable[bytes]) -> int:
+    """Write ``data`` (bytes, or chunks of bytes) to ``path``: atomically for a file, directly for a
+    device or FIFO (see module doc). Returns the number of bytes written."""
     text = os.fspath(path)
     try:
         fd = _own_fd(text)
@@ -156,40 +160,47 @@ def write_atomic(path: str | Path, data: bytes) -> None:
             with contextlib.suppress(Exception):
                 stream.flush()
         try:
-            _write_all(fd, data)
+            return _write_all(fd, data)
         except OSError as exc:
             raise _mapped(exc, text) from None
-        return
     check_output(text)
     try:
         real, direct = _resolve(text)
         st = None if direct else (os.stat(real) if os.path.exists(real) else None)
         if direct or (st is not None and not stat.S_ISREG(st.st_mode)):
-            _write_direct(real, data)
-            return
-        _replace(real, data, None if st is None else stat.S_IMODE(st.st_mode))
+            return _write_direct(real, data)
+        return _replace(real, data, None if st is None else stat.S_IMODE(st.st_mode))
     except OSError as exc:
         raise _mapped(exc, text) from None
 
 
-def _write_direct(path: str, data: bytes) -> None:
+def _write_direct(path: str, data: bytes | Iterable[bytes]) -> int:
     fd = os.open(path, os.O_WRONLY | getattr(os, "O_NOCTTY", 0))
     try:
-        _write_all(fd, data)
+        return _write_all(fd, data)
     finally:
         os.close(fd)
 
 
-def _write_all(fd: int, data: bytes) -> None:
-    view = memoryview(data)
-    while view:
-        view = view[os.write(fd, view):]
+def _chunks(data: bytes | Iterable[bytes]) -> Iterable[bytes]:
+    return (data,) if isinstance(data, (bytes, bytearray, memoryview)) else data
 
 
-def _replace(real: str, data: bytes, mode: int | None) -> None:
+def _write_all(fd: int, data: bytes | Iterable[bytes]) -> int:
+    total = 0
+    for chunk in _chunks(data):
+        view = memoryview(chunk)
+        total += len(view)
+        while view:
+            view = view[os.write(fd, view):]
+    return total
+
+
+def _replace(real: str, data: bytes | Iterable[bytes], mode: int | None) -> int:
     """Write a temporary beside ``real``, then rename it over ``real`` (kept ``mode``, else the umask's)."""
     folder = os.path.dirname(real)
     remove_stale(folder)
+    total = 0
     with _signals_clean_up() as arm:
         fd, tmp = _create_temporary(real)
         try:
@@ -200,13 +211,16 @@ def _replace(real: str, data: bytes, mode: int | None) -> None:
                 mode = 0o666 & ~umask
             os.fchmod(fd, mode)
             with os.fdopen(fd, "wb") as fh:
-                fh.write(data)
+                for chunk in _chunks(data):
+                    total += len(chunk)
+                    fh.write(chunk)
                 fh.flush()
                 os.fsync(fh.fileno())
             os.replace(tmp, real)
         finally:  # every exit path: an error, Ctrl-C, SIGTERM or SIGHUP (below)
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
+    return total
 
 
 class _Signalled(BaseException):

@@ -88,15 +88,17 @@ def command(gait: str, profile: str | None, target: str | None, output: str | No
 
         traj = clamp_to_range(traj, prof)
     traj.meta["check"] = report.summary()
-    data = tgt.render(traj, prof)
+    # a streamed target's text goes to the file block by block, never whole in memory
+    data = tgt.stream(traj, prof) if tgt.stream is not None else tgt.render(traj, prof)
     if output:
-        write_atomic(output, data)
+        size = write_atomic(output, data)
         click.echo(f"wrote {output}: {tgt.name}, {traj.samples} samples x {len(traj.joints)} joints at "
-                   f"{traj.rate:g} Hz ({len(data):,} bytes)", err=True)
+                   f"{traj.rate:g} Hz ({size:,} bytes)", err=True)
     elif sys.stdout.isatty() and tgt.unit not in ("rad",) and tgt.kind == "wire" and tgt.name != "ssc32":
         from gaitc.errors import InputError
 
         raise InputError(f"{tgt.name} output is binary: write it to a file with -o")
     else:
-        sys.stdout.buffer.write(data)
+        for chunk in [data] if isinstance(data, bytes) else data:
+            sys.stdout.buffer.write(chunk)
         sys.stdout.flush()

@@ -11,7 +11,7 @@ stream of all frames.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
@@ -34,6 +34,8 @@ class Target:
     unit:        the unit it speaks: rad, us, qus (quarter-us), ssc (0-254), ticks
     description: one line for ``gaitc list targets``
     render:      (trajectory, profile) -> the whole file or byte stream
+    stream:      optional (trajectory, profile) -> the same bytes as an iterator of chunks, produced
+                 block by block (written to the file as they come, without the whole text in memory)
     encode_frame: wire only: (units row (J,) ints in ``unit``, profile) -> bytes of one frame
     bytes_per_frame: wire only: (profile) -> bytes one frame of all joints takes on the line
     to_units:    wire only: (angles (T, J) rad, profile) -> (T, J) ints in ``unit``
@@ -48,6 +50,7 @@ class Target:
     encode_frame: Callable[[np.ndarray, Profile], bytes] | None = None
     bytes_per_frame: Callable[[Profile], int] | None = None
     to_units: Callable[[np.ndarray, Profile], np.ndarray] | None = None
+    stream: Callable[[Trajectory, Profile], Iterator[bytes]] | None = None
 
 
 #: built-in target name -> the module that registers it (imported only when that name is used)
