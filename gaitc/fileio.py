@@ -183,7 +183,7 @@ def _write_direct(path: str, data: bytes | Iterable[bytes]) -> int:
 
 
 def _chunks(data: bytes | Iterable[bytes]) -> Iterable[bytes]:
-    return (data,) if isinstance(data, (bytes, bytearray, memoryview)) else data
+    return (data,) if isinstance(data, bytes) else data
 
 
 def _write_all(fd: int, data: bytes | Iterable[bytes]) -> int:
