@@ -55,11 +55,12 @@ def test_unpack_bits_pads_beyond_the_set_bits():
     assert _col_bits(np.zeros((53, 2), dtype=bool)) is None
 
 
+@pytest.mark.parametrize("R", [9, 200])  # (summed by cumsum, and a row at a time)
 @pytest.mark.parametrize("J", [0, 1, 15, 70])
-def test_suffix_stack_is_a_suffix_sum(J):
-    v = np.random.default_rng(J).normal(size=(2, J, 9))
+def test_suffix_stack_is_a_suffix_sum(J, R):
+    v = np.random.default_rng(J).normal(size=(2, J, R))
     out = _suffix_stack(v)
-    assert out.shape == (2, J + 1, 9)
+    assert out.shape == (2, J + 1, R)
     for i in range(2):
         for j in range(J + 1):
             assert np.allclose(out[i, j], v[i, j:].sum(axis=0), rtol=1e-13, atol=1e-13)

@@ -41,11 +41,6 @@ import numpy as np
 
 from gaitc.dynamics.contact import FLOOR_SINK
 
-#: bodies of more links than this share their load on the floor's springs alone: the servos' yield
-#: couples every pair of supports (a dense system per instant), and a body that long rests on so
-#: many points at once that the floor's give, not the servos', sets the split
-ELASTIC_LINKS = 64
-
 
 @dataclass(frozen=True)
 class Chain:
@@ -389,8 +384,6 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
     """
     T, Pn = Z.shape
     m = 2 if planar else 3
-    if links > ELASTIC_LINKS:
-        chain = None  # a very long body: the floor's springs alone share its load
     target = np.zeros((T, 3))
     target[:, 0] = np.maximum(load, 0.0)
     target[:, 1:m] = moment[:, :m - 1]
@@ -586,13 +579,20 @@ def _lstsq(Q: np.ndarray, b: np.ndarray, F: np.ndarray) -> np.ndarray:
 # time axis, and the small dimensions (points of a loaded set, joints, links) are explicit loops.
 
 
+def _by_rows(v: np.ndarray) -> bool:
+    """Sum along the first axis of ``v`` (J, R) a row at a time (else by ``np.cumsum``): a row
+    addition costs a few microseconds of call, cumsum ~10x as much per element as an addition."""
+    return v.ndim == 1 or v.shape[1] >= 128
+
+
 def _suffix_rows(v: np.ndarray) -> np.ndarray:
     """(J + 1, R) suffix sums over the rows of ``v`` (J, R): out[j] = sum_{j' >= j} v[j'], out[J] = 0.
 
-    (A loop over rows for short chains: numpy's cumsum along a short axis is several times slower.)"""
+    (A loop over rows where the rows are long: numpy's cumsum along the first axis costs ~10x a
+    row addition per element.)"""
     J = v.shape[0]
     out = np.zeros((J + 1, *v.shape[1:]))
-    if J > 64:
+    if J and not _by_rows(v):
         np.cumsum(v[::-1], axis=0, out=out[J - 1::-1])
         return out
     for j in range(J - 1, -1, -1):
@@ -604,7 +604,7 @@ def _suffix_stack(v: np.ndarray) -> np.ndarray:
     """``_suffix_rows`` of both halves of ``v`` (2, J, R) at once: (2, J + 1, R)."""
     J = v.shape[1]
     out = np.zeros((2, J + 1, *v.shape[2:]))
-    if J > 64:
+    if J and not _by_rows(v[0]):
         for i in range(2):
             np.cumsum(v[i, ::-1], axis=0, out=out[i, J - 1::-1])
         return out
@@ -708,7 +708,7 @@ class _PlanarProblem:
             q[0], q[1] = Nf[1:], NX[1:]
             q[0, 0] += Nf[0]
             q[1, 0] += NX[0]
-        if J > 64:
+        if not _by_rows(Nf):
             np.cumsum(q, axis=1, out=q)
         else:  # prefix sums over the head-side links of each joint (both at once)
             for j in range(1, J):
@@ -731,9 +731,10 @@ class _PlanarProblem:
         lam = np.zeros((2, R))
         unb = np.zeros(R)
         self.rigid = counts > 24
-        # many sets: those of similar size together (a padded set costs the square of its size)
-        small = ((0, 2), (3, 3), (4, 6), (7, 10)) if R > 512 else ((0, 10),)
-        groups = (*((lo, hi, self._solve_small) for lo, hi in small), (11, 24, self._solve_big),
+        # many sets: those of similar size together (a padded set costs the square of its size);
+        # a few: all by LAPACK (the loops' calls cost more than its flops)
+        small = ((0, 2), (3, 3), (4, 6), (7, 10)) if R > 512 else ((0, 10),) if R >= 64 else ()
+        groups = (*((lo, hi, self._solve_small) for lo, hi in small), (11 if small else 0, 24, self._solve_big),
                   (25, P, self._solve_floor))
         bits = _col_bits(A)
         for lo, hi, how in groups:
@@ -888,7 +889,7 @@ def _schur(Y, E0, E1, Xk, valid, two, e0, e1):
 def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
                  moment: np.ndarray, chain: Chain | None, links: int, reach: float,
                  active: np.ndarray | None = None, iterations: int = 60, like: Split | None = None,
-                 exchange: int = 3, fallback: bool = True) -> Split:
+                 fallback: bool = True) -> Split:
     """``split_normals`` for a planar body (Y = 0, pitch axes): the same forces, faster.
 
     Every array is laid out (points | joints, time): X, Z (P, T) m rest coordinates; load (T,) N;
@@ -896,27 +897,21 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     the split's normal, active (P, T) and torque (J, T). Others as ``split_normals``.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
 
-    The loaded sets: ``exchange`` rounds of the primal-dual exchange (every point whose force went
-    negative out, every point pushed into the floor in: most instants settle there), then a primal
-    active-set method from where that left each instant: step toward the new set's forces only as
-    far as every force stays >= 0 (the point that reaches 0 leaves), else add the point pushed
-    deepest into the floor. Its energy falls every round, so it cannot cycle. Instants still
-    unsettled after ``iterations`` rounds (none seen) are finished by ``_primal`` (fallback False:
-    leave them as they are -- a warm start needs no more).
+    The loaded sets by a primal active-set method (``_step``), warm-started: from ``active``, else
+    from the split of every 8th instant. Instants still unsettled after ``iterations`` rounds
+    (none seen) are finished by ``_primal`` (fallback False: leave them as they are -- a warm
+    start needs no more).
     """
     Pn, T = X.shape
-    if links > ELASTIC_LINKS:
-        chain = None  # a very long body: the floor's springs alone share its load (see the note)
     if active is None and T >= 64:
         # the loaded sets change slowly: settle every 8th instant first, start the others from there
         sub = np.arange(0, T, 8)
         ch = None if chain is None else Chain(chain.X[:, sub], chain.Y, chain.ax, chain.ay,
                                               chain.compliance, chain.tau0[:, sub])
         Xs, Zs = X[:, sub], Z[:, sub]
-        guess = Zs < Zs.min(axis=0) + 10 * FLOOR_SINK
-        # (two rounds suffice for a start: the full set's first round corrects the rest)
-        first = split_planar(Xs, Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, guess,
-                             iterations=2, fallback=False)
+        # (settled in turn from every 64th, ...: each level starts close to its answer)
+        first = split_planar(Xs, Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, None,
+                             fallback=False)
         near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
         active = first.active[:, near]
     prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem)
@@ -954,22 +949,8 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
             tc = None
             gaps = Zc - lk[0] - lk[1] * Xc
         cc = cand if full else cand[:, cols]
-        tol_n = 1e-10 * prob.load[cols]
-        drop = Ac & (Nc <= tol_n)
-        grow = cc & ~Ac & (gaps < -1e-10)
-        # a single loaded point that cannot hold the moment: add the point the body tips onto
-        tip = np.abs(ub) > 1e-9 * (1.0 + prob.load[cols])
-        if tip.any():
-            t = np.flatnonzero(tip)
-            cx = (Nc[:, t] * Xc[:, t]).sum(axis=0) / np.maximum(Nc[:, t].sum(axis=0), 1e-300)
-            lever = (Xc[:, t] - cx) * np.sign(-ub[t])
-            ok = cc[:, t] & ~Ac[:, t] & (lever > 1e-6)
-            score = np.where(ok, np.maximum(gaps[:, t], 0.0) / np.where(ok, lever, 1.0), np.inf)
-            best = score.argmin(axis=0)
-            has = np.isfinite(score[best, np.arange(t.size)])
-            grow[best[has], t[has]] = True
-        if it >= exchange:
-            drop, grow = _primal_step(Nc, drop, grow, gaps, held, feasible, cols, tol_n)
+        drop, grow = _step(Ac, Nc, gaps, ub, cc, Xc, prob.load[cols], held, feasible, cols,
+                           owner.size == 2 * links, it < 2)
         new = (Ac & ~drop) | grow
         done = (new == Ac).all(axis=0)
         if full:  # every column: take the new arrays as they are
@@ -1014,31 +995,57 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     return Split(N, N > 0, unbalanced, floor, torque, prob)
 
 
-def _primal_step(Nc: np.ndarray, drop: np.ndarray, grow: np.ndarray, gaps: np.ndarray, held: np.ndarray,
-                 feasible: np.ndarray, cols: np.ndarray, tol_n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """One round of the primal active-set method at samples ``cols`` (each (P, R) but ``held``,
-    ``feasible``, which are updated in place): from the new set's forces ``Nc``, the points to drop
-    and add.
+def _step(A: np.ndarray, Nc: np.ndarray, gaps: np.ndarray, ub: np.ndarray, cand: np.ndarray, X: np.ndarray,
+          load: np.ndarray, held: np.ndarray, feasible: np.ndarray, cols: np.ndarray,
+          pairs: bool, exchange: bool) -> tuple[np.ndarray, np.ndarray]:
+    """One round of the loaded-set search at samples ``cols``: the points to drop and to add ((P, R)
+    each), from the forces ``Nc`` on the sets ``A``, the gaps and the unbalanced moment ``ub`` they
+    leave (all (P, R) or (R,); ``held``, ``feasible`` at every sample, updated in place); pairs:
+    the points are the links' corner pairs (else points in order along the body); exchange: a
+    first round (every point whose force went negative out, the troughs' lowest in, at once: most
+    instants settle in a round or two).
 
-    Where no force went negative the forces are taken (``held``) and the point pushed deepest into
-    the floor is added (one at a time: the method's energy then falls every round). Where some did
-    and ``held`` is set, the step from ``held`` toward ``Nc`` stops where the first force reaches
-    0 and that point leaves (the others stay); before ``held`` is set every point whose force
-    went negative leaves at once (a set that holds the load must be found first)."""
+    A primal active-set method: where the forces are >= 0 and balanced they are taken (``held``)
+    and the points pushed into the floor deepest along the body (each run's lowest: one per
+    trough) come in; where some force went negative the step from ``held`` toward ``Nc`` stops
+    where the first reaches 0, and that point leaves. Its energy falls every round, so it cannot
+    cycle. Until an instant has balanced forces >= 0 (``feasible``), every point whose force went
+    negative leaves at once, and a set that cannot hold the moment (a point, the body tipping)
+    also takes the point it tips onto: rotating about the loaded points' centre of load toward
+    the unbalanced moment, the one with the smallest gap per lever."""
+    drop = A & (Nc <= 1e-10 * load)
     out = drop.any(axis=0)
-    has = feasible[cols]
-    settled = ~out
-    if settled.any():
-        s = np.flatnonzero(settled)
-        held[:, cols[s]] = Nc[:, s]
-        feasible[cols[s]] = True
-        pick = grow[:, s].any(axis=0)
-        most = np.where(grow[:, s], gaps[:, s], np.inf).argmin(axis=0)
-        grow = np.zeros_like(grow)
-        grow[most[pick], s[pick]] = True
+    deep = cand & ~A & (gaps < -1e-10)
+    g = np.where(deep, gaps, np.inf)
+    if pairs:  # two corners per link: the lower of each pair stands for its link
+        P = g.shape[0]
+        g2 = g.reshape(P // 2, 2, -1)
+        second = g2[:, 1] < g2[:, 0]
+        gl = np.where(second, g2[:, 1], g2[:, 0])
     else:
-        grow = np.zeros_like(grow)
-    step = out & has
+        gl = g
+    low = np.isfinite(gl)
+    low[1:] &= gl[1:] <= gl[:-1]
+    low[:-1] &= gl[:-1] <= gl[1:]
+    if pairs:
+        low = np.stack([low & ~second, low & second], axis=1).reshape(g.shape)
+    tip = ~out & (np.abs(ub) > 1e-9 * (1.0 + load))
+    grow = low if exchange else np.where(out, False, low)
+    if tip.any():
+        t = np.flatnonzero(tip)
+        Nt = np.maximum(Nc[:, t], 0.0)
+        cx = (Nt * X[:, t]).sum(axis=0) / np.maximum(Nt.sum(axis=0), 1e-300)
+        lever = (X[:, t] - cx) * np.sign(-ub[t])
+        ok = cand[:, t] & ~A[:, t] & (lever > 1e-6)
+        score = np.where(ok, np.maximum(gaps[:, t], 0.0) / np.where(ok, lever, 1.0), np.inf)
+        best = score.argmin(axis=0)
+        has = np.isfinite(score[best, np.arange(t.size)])
+        grow[best[has], t[has]] = True
+    good = ~out & ~tip  # balanced forces >= 0: the primal method's point
+    c = cols[good]
+    held[:, c] = Nc[:, good]
+    feasible[c] = True
+    step = out & feasible[cols] & (not exchange)
     if step.any():
         s = np.flatnonzero(step)
         c = cols[s]
@@ -1046,12 +1053,12 @@ def _primal_step(Nc: np.ndarray, drop: np.ndarray, grow: np.ndarray, gaps: np.nd
         down = d & (Ny < Nh)
         ratio = np.where(down, Nh / np.where(down, Nh - Ny, 1.0), np.inf)
         k = ratio.argmin(axis=0)
-        r = np.minimum(ratio[k, np.arange(s.size)], 1.0)
-        moved = Nh + r * (Ny - Nh)
+        i = np.arange(s.size)
+        moved = Nh + np.minimum(ratio[k, i], 1.0) * (Ny - Nh)
         np.maximum(moved, 0.0, out=moved)
-        moved[k, np.arange(s.size)] = 0.0
+        moved[k, i] = 0.0
         held[:, c] = moved
-        keep = np.zeros_like(d)
-        keep[k, np.arange(s.size)] = True
-        drop[:, s] = d & (keep | ~down)  # the point that reaches 0, and those already at or below it
+        first = np.zeros_like(d)
+        first[k, i] = True
+        drop[:, s] = d & (first | ~down)  # the point that reaches 0 (and any already at 0)
     return drop, grow
