@@ -31,7 +31,8 @@ class Setup:
     """What every point of a sweep shares (picklable: it is sent to worker processes).
 
     gait: path of the gait file (built-in names resolved); profile: a Profile, or None for the
-    gait's own; base: fixed overrides (``--set``); series: joints whose torque over time to keep.
+    gait's own; base: fixed overrides (``--set``); series: joints whose torque over time to keep;
+    gait_file: the file as read (``run_sweep`` reads it once, so workers need not read it).
     """
 
     gait: str
@@ -42,6 +43,7 @@ class Setup:
     friction_model: str = "stick"
     window: float = 0.02
     series: tuple[int, ...] = ()
+    gait_file: GaitFile | None = None
 
 
 @dataclass
@@ -203,7 +205,7 @@ def evaluate_group(setup: Setup, points: list[tuple[int, dict[str, float], dict[
     from gaitc.plan import load_gait
     from gaitc.profile import load_profile
 
-    gait_file = load_gait(setup.gait)
+    gait_file = setup.gait_file or load_gait(setup.gait)
     out: list[tuple[int, Row]] = []
     gait_params, _ = split_params(points[0][2])
     try:

@@ -175,9 +175,13 @@ class _Progress:
 @click.option("--transpose", is_flag=True, help="One column per grid point (the chapter's Table 1 layout).")
 @click.option("--jobs", "-j", type=click.IntRange(1, 256), default=None,
               help="Worker processes for large grids (default: every core).")
+@click.option("--scheduler", metavar="ADDRESS",
+              help="Send the points to a Dask cluster: a scheduler's tcp://HOST:PORT, or local:N for N worker "
+                   "processes here (cluster extra: pip install 'gaitc[cluster]'). The rows are the same.")
 def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_model: str, window: float,
             rate: float | None, duration: float | None, overrides: tuple[str, ...], joint_text: str | None,
-            as_json: bool, csv_path: str | None, plot_path: str | None, transpose: bool, jobs: int | None) -> None:
+            as_json: bool, csv_path: str | None, plot_path: str | None, transpose: bool, jobs: int | None,
+            scheduler: str | None) -> None:
     """Compile and check GAIT at every point of a parameter grid.
 
     Prints, per point, pass/fail, the worst torque margin ((limit - peak) / limit over the joints),
@@ -192,6 +196,15 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
     from gaitc.analysis.runner import run_sweep
     from gaitc.errors import InputError
 
+    if scheduler is not None:
+        from gaitc.analysis.cluster import parse_scheduler, require_distributed
+        from gaitc.errors import Location
+
+        scheduler = parse_scheduler(scheduler)
+        if jobs is not None:
+            raise InputError("sets local worker processes; with --scheduler the cluster's workers run the points "
+                             "(local:N for N processes here)", Location("--jobs"))
+        require_distributed()
     axes = [parse_vary(v) for v in varies]
     count = len(grid(axes))
     from gaitc.fileio import check_output
@@ -213,7 +226,7 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
 
         setup = replace(setup, series=tuple(joints))
     with _Progress(count, f"sweep {Path(setup.gait).stem}") as bar:
-        rows = run_sweep(setup, axes, jobs=jobs, progress=bar.advance)
+        rows = run_sweep(setup, axes, jobs=jobs, progress=bar.advance, scheduler=scheduler)
     bad = [r for r in rows if r.error is not None]
     if bad:
         from gaitc.cli.output import warn
