@@ -8,6 +8,8 @@
   crosses file systems and never replaces the link).
 - Anything else that stands at the path (a character device such as a serial port or /dev/null, a
   FIFO, /dev/stdout) is opened and written directly: renaming over it would destroy it.
+- ``overwrite=False`` (``gaitc init``): nothing may stand at the path; the finished temporary is
+  hard-linked to it, which fails if something appeared meanwhile (no check-then-write race).
 - The output may not be a file this run read (the gait, the profile, a sequence): ``note_input``
   records each input as it is read and a write onto one of them is refused.
 - Temporary files are named ``.NAME.gaitc-PID-RANDOM.tmp``. They are removed on every exit path
@@ -98,9 +100,12 @@ def _resolve(path: str) -> tuple[str, bool]:
     raise OSError(errno.ELOOP, os.strerror(errno.ELOOP), path)
 
 
-def check_output(path: str | Path) -> None:
-    """Refuse early what ``write_atomic`` would refuse: a missing folder, a folder as the file, an input."""
+def check_output(path: str | Path, *, overwrite: bool = True) -> None:
+    """Refuse early what ``write_atomic`` would refuse: a missing folder, a folder as the file, an input,
+    and with ``overwrite=False`` anything at the path."""
     text = os.fspath(path)
+    if not overwrite and _taken(text):
+        raise InputError(f"cannot write {text}: it already exists (not overwritten)")
     if _own_fd(text) is not None:
         return
     try:
@@ -142,10 +147,30 @@ def _own_fd(path: str) -> int | None:
     return int(m.group(2)) if m.group(2) is not None else (1 if m.group(3) == "out" else 2)
 
 
-def write_atomic(path: str | Path, data: bytes | Iterable[bytes]) -> int:
+def _taken(path: str) -> bool:
+    try:
+        os.lstat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return False
+    except (OSError, ValueError):
+        return False  # a name that cannot be looked up: check_output says why
+    return True
+
+
+def write_atomic(path: str | Path, data: bytes | Iterable[bytes], *, overwrite: bool = True) -> int:
     """Write ``data`` (bytes, or chunks of bytes) to ``path``: atomically for a file, directly for a
-    device or FIFO (see module doc). Returns the number of bytes written."""
+    device or FIFO (see module doc). Returns the number of bytes written.
+
+    overwrite: False refuses a path where anything stands, also one that appears during the write."""
     text = os.fspath(path)
+    if not overwrite:
+        check_output(text, overwrite=False)
+        try:
+            return _replace(os.path.abspath(text), data, None, exclusive=True)
+        except FileExistsError:
+            raise InputError(f"cannot write {text}: it already exists (not overwritten)") from None
+        except OSError as exc:
+            raise _mapped(exc, text) from None
     try:
         fd = _own_fd(text)
         if fd is None:
@@ -196,8 +221,9 @@ def _write_all(fd: int, data: bytes | Iterable[bytes]) -> int:
     return total
 
 
-def _replace(real: str, data: bytes | Iterable[bytes], mode: int | None) -> int:
-    """Write a temporary beside ``real``, then rename it over ``real`` (kept ``mode``, else the umask's)."""
+def _replace(real: str, data: bytes | Iterable[bytes], mode: int | None, exclusive: bool = False) -> int:
+    """Write a temporary beside ``real``, then rename it over ``real`` (kept ``mode``, else the umask's);
+    ``exclusive``: link it to ``real`` instead, FileExistsError if anything stands there."""
     folder = os.path.dirname(real)
     remove_stale(folder)
     total = 0
@@ -216,11 +242,29 @@ def _replace(real: str, data: bytes | Iterable[bytes], mode: int | None) -> int:
                     fh.write(chunk)
                 fh.flush()
                 os.fsync(fh.fileno())
-            os.replace(tmp, real)
+            if exclusive:
+                _link_new(tmp, real)
+            else:
+                os.replace(tmp, real)
         finally:  # every exit path: an error, Ctrl-C, SIGTERM or SIGHUP (below)
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
     return total
+
+
+def _link_new(tmp: str, real: str) -> None:
+    """``tmp`` becomes ``real``, which must not exist; on a file system without hard links, the
+    existence check and the rename are two steps."""
+    try:
+        os.link(tmp, real, follow_symlinks=False)
+    except FileExistsError:
+        raise
+    except OSError as exc:
+        if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EXDEV, errno.EMLINK):
+            raise
+        if os.path.lexists(real):
+            raise FileExistsError(errno.EEXIST, os.strerror(errno.EEXIST), real) from None
+        os.replace(tmp, real)
 
 
 class _Signalled(BaseException):

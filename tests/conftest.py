@@ -44,3 +44,10 @@ def golden(request: pytest.FixtureRequest) -> Callable[[str, bytes], None]:
                         "(run `pytest --regen-golden` if the change is intended)")
 
     return check
+
+
+@pytest.fixture(autouse=True)
+def _no_user_defaults(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A developer's GAITC_PROFILE / GAITC_PORT (their everyday defaults) never reach a test."""
+    for variable in ("GAITC_PROFILE", "GAITC_PORT"):
+        monkeypatch.delenv(variable, raising=False)

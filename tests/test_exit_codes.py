@@ -30,7 +30,8 @@ def _gait(tmp_path: Path) -> Path:
     return path
 
 
-# command -> (arguments with {gait}, the option that writes a file and its suffix or None, takes --profile)
+# command -> (arguments with {gait}, the option that writes a file ("" for an argument) and its suffix or None,
+# takes --profile)
 COMMANDS: dict[str, tuple[list[str], tuple[str, str] | None, bool]] = {
     "compile": (["compile", "{gait}"], ("-o", ".json"), True),
     "check": (["check", "{gait}"], None, True),
@@ -44,6 +45,10 @@ COMMANDS: dict[str, tuple[list[str], tuple[str, str] | None, bool]] = {
     "emulate": (["emulate", "--protocol", "mini-ssc", "--seconds", "0.2"], ("--record", ".csv"), True),
     "list": (["list"], None, False),
     "ports": (["ports"], None, False),
+    "export-urdf": (["export-urdf", "chen2007-spatial"], ("-o", ".urdf"), False),
+    "show": (["show", "flapping"], None, False),
+    "init": (["init", "flapping"], ("", ".yaml"), False),  # "": the output is the DIR argument
+    "completion": (["completion", "bash"], None, False),
 }
 
 
@@ -53,11 +58,13 @@ def _args(name: str, tmp_path: Path, output: str | None = None, profile: str | N
     if writes is not None:
         option, suffix = writes
         if output is not None:
-            args += [option, output + suffix]
+            args += [option, output + suffix] if option else [output + suffix]
         elif option == "-o" and name == "plot":
             args += [option, str(tmp_path / "fig.png")]
         elif name == "simulate":
             args += [option, str(tmp_path / "model.xml")]
+        elif name == "export-urdf":
+            args += [option, str(tmp_path / "robot.urdf")]
     if profile is not None and takes_profile:
         args += ["--profile", profile]
     return args
@@ -101,7 +108,10 @@ def test_an_output_that_cannot_be_written_is_exit_2_naming_it(tmp_path: Path, na
     assert _one_line(err).startswith(f"gaitc: error: cannot write {output}")
 
 
-@pytest.mark.parametrize("name", [n for n in COMMANDS if n not in ("emulate",)])
+QUIET = {"export-urdf"}  # commands that write nothing to stdout (their one line goes to stderr)
+
+
+@pytest.mark.parametrize("name", [n for n in COMMANDS if n not in ("emulate", *QUIET)])
 def test_stdout_on_a_full_device_is_exit_2_in_one_line(tmp_path: Path, name: str) -> None:
     with open("/dev/full", "wb") as full:
         code, err = _run(_args(name, tmp_path), tmp_path, stdout=full)
@@ -119,7 +129,18 @@ def test_emulate_with_stdout_on_a_full_device(tmp_path: Path) -> None:
     assert code == 2 and "cannot write to stdout: No space left on device" in err
 
 
-@pytest.mark.parametrize("name", list(COMMANDS))
+@pytest.mark.parametrize("name", sorted(QUIET))
+def test_a_command_that_writes_nothing_to_stdout_ignores_it(tmp_path: Path, name: str) -> None:
+    with open("/dev/full", "wb") as full:
+        code, err = _run(_args(name, tmp_path), tmp_path, stdout=full)
+    _no_bug(code, err)
+    assert code == 0, err
+    code, err = _run(_args(name, tmp_path), tmp_path, close_stdout=True)
+    _no_bug(code, err)
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("name", [n for n in COMMANDS if n not in QUIET])
 def test_a_closed_stdout_ends_quietly_with_141(tmp_path: Path, name: str) -> None:
     code, err = _run(_args(name, tmp_path), tmp_path, close_stdout=True)
     _no_bug(code, err)

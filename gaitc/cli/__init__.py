@@ -30,12 +30,15 @@ COMMANDS: dict[str, str] = {
     "tune": "gaitc.cli.tune_cmd",
     "simulate": "gaitc.cli.simulate_cmd",
     "export-urdf": "gaitc.cli.export_urdf_cmd",
+    "show": "gaitc.cli.show_cmd",
+    "init": "gaitc.cli.init_cmd",
+    "completion": "gaitc.cli.completion_cmd",
 }
 
 _HELP = {
     "compile": "Compile a gait for a robot into a trajectory, a servo script or wire bytes.",
     "check": "Check a gait or sequence against servo limits and the torque estimator.",
-    "list": "List the built-in gaits, profiles and targets.",
+    "list": "List the gaits, profiles, targets and gait kinds, and where each comes from.",
     "stream": "Stream a gait live to a serial servo controller.",
     "emulate": "Run a virtual servo controller (a protocol decoder) on a pseudo-terminal.",
     "ports": "List the serial ports on this machine.",
@@ -44,6 +47,9 @@ _HELP = {
     "tune": "Find the value of one gait parameter that passes every check.",
     "simulate": "Simulate a gait in MuJoCo (sim extra).",
     "export-urdf": "Write a profile's chain as URDF (RViz, ros2_control).",
+    "show": "Print a built-in gait or profile, with its path.",
+    "init": "Copy a built-in gait or profile into a folder, to edit.",
+    "completion": "Print a shell completion script (bash, zsh, fish).",
 }
 
 

@@ -17,7 +17,9 @@ from gaitc.cli.common import (
     profile_option,
     rate_option,
     set_option,
+    value_sources,
 )
+from gaitc.cli.completion_cmd import targets
 
 
 @click.command(name="check")
@@ -25,7 +27,7 @@ from gaitc.cli.common import (
 @profile_option
 @friction_option
 @estimator_options
-@click.option("--target", "-t", metavar="T",
+@click.option("--target", "-t", metavar="T", shell_complete=targets,
               help="Check for this target: a wire target makes the line budget an error.")
 @rate_option
 @duration_option
@@ -35,8 +37,9 @@ from gaitc.cli.common import (
 @click.option("--engine", type=click.Choice(["estimator", "mujoco"]), default="estimator", show_default=True,
               help="Where the joint torques come from: the built-in estimator, or the same trajectory "
               "simulated in MuJoCo on the same body (sim extra: pip install 'gaitc[sim]').")
-def command(gait: str, profile: str | None, friction: float | None, friction_model: str, window: float,
-            target: str | None, rate: float | None, duration: float | None, overrides: tuple[str, ...],
+@click.pass_context
+def command(ctx: click.Context, gait: str, profile: str | None, friction: float | None, friction_model: str,
+            window: float, target: str | None, rate: float | None, duration: float | None, overrides: tuple[str, ...],
             as_json: bool, engine: str) -> None:
     """Check GAIT|SEQUENCE against every servo limit, self-collision, the serial line budget and
     the joint torques (from the built-in estimator, or with --engine mujoco from a MuJoCo run).
@@ -53,7 +56,8 @@ def command(gait: str, profile: str | None, friction: float | None, friction_mod
         from gaitc.targets import get_target
 
         tgt = get_target(target)
-    traj, prof = load_input(gait, profile, rate, duration, parse_overrides(overrides) or None, window=window)
+    values = parse_overrides(overrides)
+    traj, prof = load_input(gait, profile, rate, duration, values or None, window=window)
     if tgt is not None:
         check_target(tgt, traj, prof)  # a profile the target cannot drive: before the long check
     env = None  # the gait's environment, else the default floor
@@ -68,6 +72,8 @@ def command(gait: str, profile: str | None, friction: float | None, friction_mod
                             purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
                             engine=engine, progress=tick)
     if as_json:
+        sources = value_sources(ctx, gait, values)  # where each setting came from (docs/check.md)
+        report = replace(report, settings={**report.settings, "sources": sources})
         click.echo(report.to_json())
     else:
         from gaitc.check import render_report

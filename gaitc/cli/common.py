@@ -1,5 +1,9 @@
 """What several commands share: the GAIT|SEQUENCE argument, unit-aware options, loading input.
 
+``GAITC_PROFILE`` and ``GAITC_PORT`` give ``--profile`` and ``--port`` their defaults (``ENVIRONMENT``;
+the command line wins, and the robot a JSON sequence records wins over GAITC_PROFILE); a bad value is
+an error naming the variable. ``value_sources`` says where each setting came from.
+
 A command-line value is held to the same rules as a file value and its errors name the option:
 ``Quantity`` options check units and limits (``gaitc.limits``, the table the gait schema reads too)
 and report ``--rate: ...``; values that become gait keys (``--set``, ``--rate``, ``--duration``,
@@ -10,7 +14,8 @@ the user did not write.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 import click
@@ -53,13 +58,117 @@ class Quantity(click.ParamType):
 
 
 def gait_argument(func: Callable) -> Callable:
-    return click.argument("gait", metavar="GAIT|SEQUENCE")(func)
+    from gaitc.cli.completion_cmd import gaits
+
+    return click.argument("gait", metavar="GAIT|SEQUENCE", shell_complete=gaits)(func)
 
 
 def profile_option(func: Callable) -> Callable:
-    return click.option("--profile", "-p", metavar="P",
-                        help="Robot profile: a file or a built-in name (default: the gait's own, else "
-                             "chen2007-spatial; for a compiled sequence, the robot it records).")(func)
+    from gaitc.cli.completion_cmd import profiles
+
+    return click.option("--profile", "-p", metavar="P", envvar=ENVIRONMENT["profile"], callback=environment_default,
+                        shell_complete=profiles,
+                        help="Robot profile: a file or a built-in name (default: $GAITC_PROFILE, else the "
+                             "gait's own, else chen2007-spatial; for a compiled sequence, the robot it "
+                             "records).")(func)
+
+
+# option -> the environment variable that gives its default; the command line wins over it
+ENVIRONMENT = {"profile": "GAITC_PROFILE", "port": "GAITC_PORT"}
+
+
+def environment_default(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    """Callback of an option with an environment default (``ENVIRONMENT``): a value taken from the
+    variable is checked here, and a bad one is an error naming the variable (exit 2)."""
+    from click.core import ParameterSource
+
+    if value is None or param.name is None or ctx.get_parameter_source(param.name) != ParameterSource.ENVIRONMENT:
+        return value
+    variable = ENVIRONMENT.get(param.name, param.name)
+    where = Location(variable)
+    from gaitc.cli.output import printable
+
+    if printable(value) != value or not value.strip():
+        raise InputError(f"{printable(value)!r} is not a {param.name} (a control character or only spaces)", where)
+    if param.name == "profile":
+        from gaitc import builtin
+
+        try:
+            builtin.resolve(value, "profiles")
+        except InputError as exc:
+            raise InputError(f"{exc.message} (unset {variable} or give --profile)", where) from None
+    elif param.name == "port":
+        _check_port_url(value, where)
+    return value
+
+
+def _check_port_url(value: str, where: Location) -> None:
+    """A pyserial URL (``scheme://...``) must name a scheme pyserial has; a device path is opened later."""
+    import importlib.util
+
+    scheme, sep, _ = value.partition("://")
+    if not sep:
+        return
+    known = ("loop", "socket", "spy", "rfc2217", "hwgrep", "alt", "cp2110")
+    if scheme not in known or importlib.util.find_spec(f"serial.urlhandler.protocol_{scheme}") is None:
+        from gaitc.errors import did_you_mean
+
+        raise InputError(f"unknown port URL scheme {scheme + '://'!r}{did_you_mean(scheme, known)}; pyserial "
+                         f"knows {', '.join(k + '://' for k in known)}", where)
+
+
+def records_its_robot(spec: str) -> bool:
+    """A compiled JSON sequence names or embeds its robot; a CSV does not."""
+    return Path(spec).suffix.lower() == ".json"
+
+
+def from_environment(name: str) -> bool:
+    """Whether the running command's option ``name`` took its value from its environment variable."""
+    from click.core import ParameterSource
+
+    ctx = click.get_current_context(silent=True)
+    return ctx is not None and name in ctx.params and ctx.get_parameter_source(name) == ParameterSource.ENVIRONMENT
+
+
+def value_sources(ctx: click.Context, spec: str, overrides: dict[str, object] | None = None) -> dict[str, str]:
+    """Where each of the command's settings came from: ``option``, ``environment``, ``gait file``,
+    ``sequence file``, ``profile`` (the controller's rate) or ``default`` (``check --json``'s
+    ``settings.sources``)."""
+    from click.core import ParameterSource
+
+    from gaitc.sequence_io import is_sequence_file
+
+    sequence = is_sequence_file(spec)
+    doc: Mapping = {}
+    if not sequence:
+        from gaitc.plan import load_gait
+
+        doc = load_gait(spec).doc
+    motion = doc.get("motion")
+    motion = motion if isinstance(motion, Mapping) else {}
+    environment = doc.get("environment")
+    environment = environment if isinstance(environment, Mapping) else {}
+    set_keys = set(overrides or ())
+    fallback = {  # when no option gives the value
+        "profile": "sequence file" if sequence else "gait file" if "profile" in doc else "default",
+        "rate": "sequence file" if sequence else "gait file" if "rate" in doc else "profile",
+        "duration": "sequence file" if sequence else "gait file" if "duration" in motion or "sequence" in doc
+        else "default",
+        "friction": "gait file" if "friction" in environment else "default",
+    }
+    given = {"rate": "rate", "duration": "motion.duration", "friction": "friction"}  # their --set keys
+    out = {}
+    for name in ctx.params:
+        if name in ("gait", "overrides", "as_json"):
+            continue
+        source = ctx.get_parameter_source(name)
+        if source == ParameterSource.COMMANDLINE or (name in given and {given[name], f"environment.{name}"} & set_keys):
+            out[name] = "option"
+        elif source == ParameterSource.ENVIRONMENT and not (name == "profile" and records_its_robot(spec)):
+            out[name] = "environment"
+        else:
+            out[name] = fallback.get(name, "default")
+    return out
 
 
 def rate_option(func: Callable) -> Callable:
@@ -145,6 +254,8 @@ def _load_sequence(spec: str, profile_spec: str | None, rate: float | None):
     from gaitc.profile import load_profile
     from gaitc.sequence_io import open_sequence
 
+    if profile_spec is not None and records_its_robot(spec) and from_environment("profile"):
+        profile_spec = None  # a default never replaces the robot the sequence records
     explicit = load_profile(profile_spec) if profile_spec is not None else None
     loaded = open_sequence(spec, explicit, profile_spec)
     traj = loaded.trajectory

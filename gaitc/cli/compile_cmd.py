@@ -18,6 +18,7 @@ from gaitc.cli.common import (
     rate_option,
     set_option,
 )
+from gaitc.cli.completion_cmd import targets
 
 
 def _target_for(target: str | None, output: str | None):
@@ -42,7 +43,8 @@ def _target_for(target: str | None, output: str | None):
 @click.command(name="compile")
 @gait_argument
 @profile_option
-@click.option("--target", "-t", metavar="T", help="Output target (gaitc list targets). Default: from the "
+@click.option("--target", "-t", metavar="T", shell_complete=targets,
+              help="Output target (gaitc list targets). Default: from the "
               "-o suffix, else json.")
 @click.option("--output", "-o", metavar="FILE", help="Output file (written whole or not at all). Default: "
               "stdout for text targets.")

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import click
 
-from gaitc.cli.common import Quantity
+from gaitc.cli.common import ENVIRONMENT, Quantity, environment_default
+from gaitc.cli.completion_cmd import profiles
 
 MAX_SECONDS = 1e6  # s (11.6 days): beyond this, leave --seconds out and stop it with Ctrl-C
 _PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
@@ -24,7 +25,8 @@ _PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel
 @click.command("emulate")
 @click.option("--protocol", "protocol", required=True, type=click.Choice(_PROTOCOLS), metavar="P",
               help=f"Wire protocol to decode: {', '.join(_PROTOCOLS)}.")
-@click.option("--profile", "-p", metavar="P",
+@click.option("--profile", "-p", metavar="P", envvar=ENVIRONMENT["profile"], callback=environment_default,
+              shell_complete=profiles,
               help="Robot profile whose servo ranges every target is checked against (and whose "
                    "channels, bus IDs, Maestro model, device number and CRC setting are used).")
 @click.option("--record", "record", type=click.Path(dir_okay=False, path_type=Path), metavar="FILE",

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import click
 
+from gaitc.cli.completion_cmd import profiles
+
 
 @click.command("export-urdf")
-@click.argument("profile")
+@click.argument("profile", shell_complete=profiles)
 @click.option("-o", "--output", required=True, metavar="FILE", help="Where to write the URDF (.urdf).")
 def command(profile: str, output: str) -> None:
     """Write PROFILE's links, joints and servo limits as URDF for RViz and ros2_control.

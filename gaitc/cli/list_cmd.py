@@ -1,4 +1,9 @@
-"""``gaitc list``: the built-in gaits, profiles and targets with one-line descriptions."""
+"""``gaitc list``: the gaits, profiles, targets and gait kinds gaitc knows, each with where it comes from.
+
+Gaits and profiles are files shipped in the package (the folder is named in the table's title;
+``gaitc show``/``gaitc init`` print or copy one); targets and kinds are modules, built in or added by
+another package through an entry point (its name and distribution are shown).
+"""
 
 from __future__ import annotations
 
@@ -41,18 +46,60 @@ def _profile_rows() -> list[list[str]]:
 def _target_rows() -> list[list[str]]:
     from gaitc.targets import TARGETS
 
-    return [[name, t.kind, t.unit, t.description] for name, t in TARGETS]
+    return [[name, t.kind, t.unit, origin(t.render, "gaitc.targets"), t.description]
+            for name, t in TARGETS]
+
+
+def _kind_rows() -> list[list[str]]:
+    from gaitc.kinds import KINDS
+
+    return [[name, "/".join(k.planes), ", ".join(sorted(k.presets)) or "-", origin(k.angles, "gaitc.kinds"),
+             k.description] for name, k in KINDS]
+
+
+def origin(func: object, group: str) -> str:
+    """Where a registered target or kind comes from: ``built-in`` (defined in gaitc), ``plug-in NAME
+    (DIST VERSION)`` for an entry point of ``group`` whose package defines ``func``, else its module."""
+    module = getattr(func, "__module__", None) or "?"
+    if module == "gaitc" or module.startswith("gaitc."):
+        return "built-in"
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=group):
+        package = ep.module.split(".")[0]
+        if module == ep.module or module.split(".")[0] == package:
+            dist = getattr(ep, "dist", None)
+            where = f" ({dist.name} {dist.version})" if dist is not None else ""
+            return f"plug-in {ep.name}{where}"
+    return f"module {module}"
+
+
+def _folder(kind: str) -> str:
+    from gaitc import builtin
+
+    return str(builtin.folder(kind))
+
+
+WHAT = ["gaits", "profiles", "targets", "kinds"]
 
 
 @click.command(name="list")
-@click.argument("what", required=False, type=click.Choice(["gaits", "profiles", "targets"]))
+@click.argument("what", required=False, type=click.Choice(WHAT))
 def command(what: str | None) -> None:
-    """List the built-in gaits, profiles and targets (or just WHAT)."""
+    """List the gaits, profiles, targets and gait kinds (or just WHAT), and where each comes from.
+
+    Gaits and profiles are built in (the folder is in the title: `gaitc show NAME` prints one, `gaitc
+    init NAME` copies it to edit); targets and kinds are built in or come from a plug-in's entry point.
+    """
     from gaitc.cli.output import print_table
 
     if what in (None, "gaits"):
-        print_table("gaits", ["name", "kind", "profile", "description"], _gait_rows())
+        print_table(f"gaits (built-in, {_folder('gaits')})", ["name", "kind", "profile", "description"],
+                    _gait_rows())
     if what in (None, "profiles"):
-        print_table("profiles", ["name", "joints", "axes", "controller", "description"], _profile_rows())
+        print_table(f"profiles (built-in, {_folder('profiles')})",
+                    ["name", "joints", "axes", "controller", "description"], _profile_rows())
     if what in (None, "targets"):
-        print_table("targets", ["name", "kind", "unit", "description"], _target_rows())
+        print_table("targets", ["name", "kind", "unit", "from", "description"], _target_rows())
+    if what in (None, "kinds"):
+        print_table("gait kinds", ["name", "planes", "presets", "from", "description"], _kind_rows())

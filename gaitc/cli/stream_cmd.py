@@ -15,7 +15,17 @@ import sys
 
 import click
 
-from gaitc.cli.common import Quantity, duration_option, gait_argument, load_input, profile_option, rate_option
+from gaitc.cli.common import (
+    ENVIRONMENT,
+    Quantity,
+    duration_option,
+    environment_default,
+    gait_argument,
+    load_input,
+    profile_option,
+    rate_option,
+)
+from gaitc.cli.completion_cmd import ports, protocols
 from gaitc.stream.transport import BAUD_RANGE, MAX_WRITE_TIMEOUT
 
 _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
@@ -23,10 +33,13 @@ _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "
 
 @click.command("stream")
 @gait_argument
-@click.option("--port", metavar="PORT", help="Serial port or pyserial URL: /dev/ttyUSB0, COM3, a "
-              "`gaitc emulate` pty, loop://, socket://HOST:PORT, spy://PORT. Required unless --dry-run.")
+@click.option("--port", metavar="PORT", envvar=ENVIRONMENT["port"], callback=environment_default,
+              shell_complete=ports, help="Serial port or pyserial URL: /dev/ttyUSB0, COM3, a "
+              "`gaitc emulate` pty, loop://, socket://HOST:PORT, spy://PORT (default: $GAITC_PORT). Required "
+              "unless --dry-run.")
 @profile_option
-@click.option("--protocol", metavar="X", help=f"Wire protocol (default: the profile's): {', '.join(_WIRE)}.")
+@click.option("--protocol", metavar="X", shell_complete=protocols,
+              help=f"Wire protocol (default: the profile's): {', '.join(_WIRE)}.")
 @click.option("--baud", type=click.IntRange(*BAUD_RANGE), metavar="N",
               help=f"Baud rate, {BAUD_RANGE[0]} to {BAUD_RANGE[1]:,} (default: the profile's).")
 @rate_option

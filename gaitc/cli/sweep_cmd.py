@@ -7,6 +7,7 @@ import sys
 import click
 
 from gaitc.cli.common import duration_option, estimator_options, profile_option, rate_option, set_option
+from gaitc.cli.completion_cmd import gaits
 
 
 def setup_for(gait: str, profile: str | None, rate: float | None, duration: float | None,
@@ -156,7 +157,7 @@ class _Progress:
 
 
 @click.command(name="sweep")
-@click.argument("gait", metavar="GAIT")
+@click.argument("gait", metavar="GAIT", shell_complete=gaits)
 @click.option("--vary", "varies", multiple=True, required=True, metavar="KEY=START:STOP:STEP",
               help="A gait key and its values: START:STOP:STEP (STOP included) or V1,V2,...; units allowed, "
                    "e.g. amplitude=20deg:80deg:10deg, friction=0.1:0.9:0.2, speed=5cm/s:20cm/s:5cm/s. Repeat "

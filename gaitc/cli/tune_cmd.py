@@ -13,6 +13,7 @@ from gaitc.cli.common import (
     rate_option,
     set_option,
 )
+from gaitc.cli.completion_cmd import gaits
 
 
 def _describe_row(row) -> str:
@@ -26,7 +27,7 @@ def _describe_row(row) -> str:
 
 
 @click.command(name="tune")
-@click.argument("gait", metavar="GAIT")
+@click.argument("gait", metavar="GAIT", shell_complete=gaits)
 @click.option("--adjust", "key_text", required=True, metavar="KEY",
               help="The gait key to tune: amplitude, waves, speed, phase, friction, or any numeric dotted key.")
 @click.option("--within", "within", required=True, metavar="LO:HI",
