@@ -57,12 +57,14 @@ def _short_gait(tmp_path: Path, name: str, seconds: float = 2.0) -> Path:
     return path
 
 
-@pytest.fixture(scope="module", params=["serpentine", "curved-rolling", "sim16-wave"])
+@pytest.fixture(scope="module", params=["serpentine", "curved-rolling", "sim16-wave", "serpentine/mujoco"])
 def report(request, tmp_path_factory):
-    """A real check: 8 joints passing, 8 joints failing (red cells, many findings), 16 joints."""
-    path = _short_gait(tmp_path_factory.mktemp("gait"), request.param)
+    """A real check: 8 joints passing, 8 joints failing (red cells, many findings), 16 joints, and the
+    torques from MuJoCo (``check --engine mujoco``: the same table with that engine's figures)."""
+    name, _, engine = request.param.partition("/")
+    path = _short_gait(tmp_path_factory.mktemp("gait"), name, seconds=1.0 if engine else 2.0)
     traj, prof = load_input(str(path))
-    return run_checks(traj, prof)
+    return run_checks(traj, prof, engine=engine or "estimator")
 
 
 @pytest.mark.parametrize("width", WIDTHS)
@@ -211,3 +213,25 @@ def test_any_table_fits_any_width_without_cutting_a_cell(data, ncols: int, nrows
                 assert word in words, (word, out)
             if layout in ("full", "unruled", "fewer") and 0 < cell_len(row[i]) <= SHORT:
                 assert any(row[i] in line for line in out.splitlines()), (row[i], out)  # never wrapped
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_print_table_fits_the_terminal(width: int, monkeypatch, capsys) -> None:
+    """Every other table (sweep, simulate, tune, stream, list, ports) is a print_table: here simulate's
+    widest, the joint torques of a 16-link body."""
+    from gaitc.cli import output
+
+    heads = ["joint", "axis", "peak N m", "raw peak", "RMS", "estimate", "ratio", "stall", "saturated",
+             "max error deg", "tracking"]
+    rows = [[f"j{k + 1}", "pitch" if k % 2 else "yaw", "0.123", "0.456", "0.078", "0.110", "1.12", "1.5",
+             "12.5% SAT" if k == 3 else "0.0%", "4.2", "LOST" if k == 3 else "ok"] for k in range(15)]
+    monkeypatch.setattr(output, "is_terminal", lambda: True)
+    monkeypatch.setenv("COLUMNS", str(width))
+    output.print_table("Joint torques (simulated vs the built-in estimator, stick friction)", heads, rows)
+    out = capsys.readouterr().out
+    lines = _fits(out, width)
+    for row in rows:
+        for cell in row:
+            assert any(cell in line for line in lines), (cell, out)
+    if width >= 160:
+        assert "┃ max error deg ┃" in out
