@@ -47,6 +47,14 @@ def plain_finding(f: Finding) -> str:
     return f"{f.severity}: {f.code}: {f.text}"
 
 
+def _rich(console: Console | PlainConsole) -> Console:
+    """A console on a terminal: always rich's (``gaitc.cli.output.console``)."""
+    from rich.console import Console
+
+    assert isinstance(console, Console), console
+    return console
+
+
 def render_findings(report: Report, console: Console | PlainConsole | None = None, max_rows: int = MAX_ROWS) -> None:
     """The findings (errors first) as a rich table on a terminal, one plain line each otherwise.
 
@@ -73,7 +81,7 @@ def render_findings(report: Report, console: Console | PlainConsole | None = Non
         rows = [[(c, _STYLE[f.severity]) for c in (f.severity, f.code, f.where, _time(f.time),
                                                     format_value(f.value, f.unit), format_value(f.limit, f.unit),
                                                     f.message)] for f in shown]
-        show_table(console, "Findings", columns, rows, heading=(0, 1))
+        show_table(_rich(console), "Findings", columns, rows, heading=(0, 1))
         if more > 0:
             console.print(f"... and {more} more")
     console.print(verdict, style="bold green" if report.ok else "bold red")
@@ -157,6 +165,7 @@ def render_report(report: Report, console: Console | PlainConsole) -> None:
         console.print(printable(_totals(report)), markup=False, highlight=False, soft_wrap=True)
     else:
         styled: list[list[Cell]] = [[(c, "bold red") if bad else c for c, bad in r] for r in rows]
-        show_table(console, title, _JOINT_COLUMNS, styled, order=ORDER, required=VERDICT_COLUMNS, heading=(0, 2))
+        show_table(_rich(console), title, _JOINT_COLUMNS, styled, order=ORDER, required=VERDICT_COLUMNS,
+                   heading=(0, 2))
         console.print(markup(_totals(report)), highlight=False)
     render_findings(report, console)
