@@ -15,7 +15,7 @@ from gaitc._heap import keep_freed_memory
 from gaitc.dynamics.contact import _bridge
 from gaitc.dynamics.estimator import _rebound_samples
 from gaitc.dynamics.friction import CREEP, _solve_line
-from gaitc.dynamics.normals import _col_bits, _pack_cols, _suffix_stack, _unpack_bits
+from gaitc.dynamics.normals import _col_bits, _pack, _suffix_stack, _unpack_bits
 
 
 def packed_by_hand(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -31,12 +31,12 @@ def packed_by_hand(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @pytest.mark.parametrize("P", [1, 5, 32, 52, 53, 70])
-def test_pack_cols_matches_a_loop(P):
+def test_pack_matches_a_loop(P):
     rng = np.random.default_rng(P)
     mask = rng.random((P, 41)) < rng.random(41)  # columns from empty to full
     mask[:, 0] = False
     mask[:, 1] = True
-    idx, valid = _pack_cols(mask)
+    idx, valid = _pack(mask)
     ref_idx, ref_valid = packed_by_hand(mask)
     assert np.array_equal(valid, ref_valid)
     assert np.array_equal(idx, ref_idx)

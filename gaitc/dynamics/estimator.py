@@ -55,7 +55,7 @@ from gaitc.dynamics.newton_euler import (
     spikes,
     sweep,
 )
-from gaitc.dynamics.normals import Chain, _pack_cols, _pack_rows, split_normals, split_planar
+from gaitc.dynamics.normals import Chain, _pack, split_normals, split_planar
 from gaitc.dynamics.tipping import rock_spatial, settle_planar
 from gaitc.errors import InputError, did_you_mean
 from gaitc.kinematics import Frames, link_frames, pitch_frames
@@ -320,7 +320,7 @@ class _Supports:
 
 
 def _supports(N: np.ndarray, X: np.ndarray, Y: np.ndarray) -> _Supports:
-    index, valid, _ = _pack_rows(N > 0)
+    index, valid = (np.ascontiguousarray(a.T) for a in _pack((N > 0).T))  # (T, K)
     rows = np.arange(N.shape[0])[:, None]
     return _Supports(index, valid, X[rows, index] * valid, Y[rows, index] * valid, N[rows, index] * valid)
 
@@ -540,7 +540,7 @@ class _LineSupports:
 
 def _line_supports(N: np.ndarray, X: np.ndarray) -> _LineSupports:
     """The loaded points of the normal forces N (P, T) at X (P, T)."""
-    index, valid = _pack_cols(N > 0)
+    index, valid = _pack(N > 0)
     at = index * N.shape[1] + np.arange(N.shape[1])
     return _LineSupports(index, valid, np.take(X, at) * valid, np.take(N, at) * valid)
 

@@ -41,6 +41,11 @@ import numpy as np
 
 from gaitc.dynamics.contact import FLOOR_SINK
 
+#: loaded sets of up to this many points are solved with the servos' yield (a dense system per
+#: instant); a body lying flat on more shares its load on the floor's springs alone, where each
+#: link is carried by its own springs and the yield between supports matters least
+DENSE_POINTS = 64
+
 
 @dataclass(frozen=True)
 class Chain:
@@ -140,6 +145,7 @@ class _Problem:
     def torque(self, N: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """(R, J) joint torques with normal forces N (R, P) at ``rows``."""
         ch = self.chain
+        assert ch is not None
         J = ch.X.shape[1]
         X = self.X[rows]
         q0 = np.cumsum(self.links.sum(N), axis=1)[:, :J]
@@ -153,6 +159,7 @@ class _Problem:
     def sag(self, tau: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """(R, P) m: how far each point moves down (into the floor) as the servos yield to ``tau``."""
         ch = self.chain
+        assert ch is not None
         c = ch.compliance[None, :]
         ct = c * tau
         ub = np.take(_suffix(ct * ch.ay[rows]), self.owner, axis=1)
@@ -204,21 +211,6 @@ def _frame(Xa: np.ndarray, Ya: np.ndarray, valid: np.ndarray, planar: bool, tol:
     return u, v, rank
 
 
-def _pack_rows(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per row the indices of the True entries of ``mask`` (R, P), padded: (index (R, K), valid
-    (R, K), counts (R,)); K the most in any row (>= 1)."""
-    R = mask.shape[0]
-    ti, pi = np.nonzero(mask)
-    counts = np.bincount(ti, minlength=R)
-    K = max(int(counts.max()) if R else 0, 1)
-    col = np.arange(ti.size) - np.repeat(np.cumsum(counts) - counts, counts)
-    index = np.zeros((R, K), dtype=np.int64)
-    valid = np.zeros((R, K), dtype=bool)
-    index[ti, col] = pi
-    valid[ti, col] = True
-    return index, valid, counts
-
-
 def _cholesky_solve(H, B: np.ndarray) -> np.ndarray:
     """X with H X = B for many small SPD systems: H (K, K, R) (an array, or nested lists of (R,)
     arrays), B (K, q, R) -> (K, q, R).
@@ -226,7 +218,7 @@ def _cholesky_solve(H, B: np.ndarray) -> np.ndarray:
     Written as loops over the matrix size with every operation over the R systems at once (for
     the few-point systems here this is several times faster than batched LAPACK calls)."""
     K = len(H)
-    L = [[None] * K for _ in range(K)]
+    L: list[list[np.ndarray]] = [[np.empty(0)] * K for _ in range(K)]
     for j in range(K):
         d = np.array(H[j][j], dtype=float)
         for k in range(j):
@@ -238,7 +230,7 @@ def _cholesky_solve(H, B: np.ndarray) -> np.ndarray:
             for k in range(j):
                 x -= L[i][k] * L[j][k]
             L[i][j] = x / ljj
-    y = [None] * K
+    y: list[np.ndarray] = [np.empty(0)] * K
     for i in range(K):
         x = B[i].copy()
         for k in range(i):
@@ -299,7 +291,7 @@ def _solve_active(P: _Problem, rows: np.ndarray, active: np.ndarray):
         if sel.size == 0:
             continue
         r = rows[sel]
-        idx, valid, _ = _pack_rows(active[sel])
+        idx, valid = (np.ascontiguousarray(a.T) for a in _pack(active[sel].T))  # (G, K)
         G, K = sel.size, idx.shape[1]
         Xa = np.take_along_axis(P.X[r], idx, axis=1) * valid
         Ya = np.take_along_axis(P.Y[r], idx, axis=1) * valid
@@ -457,14 +449,14 @@ def _primal(P: _Problem, rows: np.ndarray, cand: np.ndarray) -> tuple[np.ndarray
     m = P.m
     if R == 0:
         return N, unb
-    over = cand.sum(axis=1) > 24
-    if over.any():  # the 24 lowest: a primal method is for the few stubborn instants
+    over = np.flatnonzero(cand.sum(axis=1) > 24)
+    if over.size:  # the 24 lowest: a primal method is for the few stubborn instants
         cand = cand.copy()
-        for i in np.flatnonzero(over):
-            idx = np.flatnonzero(cand[i])
-            cand[i] = False
-            cand[i, idx[np.argsort(P.Z[rows[i], idx], kind="stable")[:24]]] = True
-    idx, valid, counts = _pack_rows(cand)
+        low = np.argsort(np.where(cand[over], P.Z[rows[over]], np.inf), axis=1, kind="stable")[:, :24]
+        cand[over] = False
+        cand[over[:, None], low] = True
+    idx, valid = (np.ascontiguousarray(a.T) for a in _pack(cand.T))  # (R, K)
+    counts = cand.sum(axis=1)
     n = idx.shape[1]
     Xa = np.take_along_axis(P.X[rows], idx, axis=1) * valid
     Ya = np.take_along_axis(P.Y[rows], idx, axis=1) * valid
@@ -616,13 +608,28 @@ def _suffix_stack(v: np.ndarray) -> np.ndarray:
 class _PlanarProblem:
     """The planar split's data in (points | joints, time) layout."""
 
+    X: np.ndarray
+    Z: np.ndarray
+    ay: np.ndarray
+    cp: np.ndarray
+    Xj: np.ndarray
+    S2: np.ndarray
+    S1: np.ndarray
+    S0: np.ndarray
+    tau0: np.ndarray
+    compliance: np.ndarray
+    chain: Chain | None
+    rigid: np.ndarray
+    _f0: np.ndarray | None
+
     def __init__(self, X, Z, owner, stiffness, load, moment, chain: Chain | None, links: int,
                  like: _PlanarProblem | None = None):
         """X, Z (P, T), the chain's X, tau0 (J, T) and ay (J,). ``like``: a problem of the same body
         and poses (only the loads differ): its geometry is reused."""
         same = like is not None and like.X.shape == X.shape and (like.chain is None) == (chain is None)
-        self.X = like.X if same else np.ascontiguousarray(X)  # (P, T)
-        self.Z = like.Z if same else np.ascontiguousarray(Z)
+        self.X = like.X if like is not None and same else np.ascontiguousarray(X)  # (P, T)
+        self.Z = like.Z if like is not None and same else np.ascontiguousarray(Z)
+        self._f0 = None
         self.owner = owner
         self.sorted_owner = bool(np.all(np.diff(owner) >= 0))
         self.inv_k = 1.0 / stiffness
@@ -634,7 +641,7 @@ class _PlanarProblem:
             self.chain = None
             self.sag0 = np.zeros_like(self.Z)
             return
-        if same:
+        if like is not None and same:
             self.ay, self.cp, self.Xj, self.S2, self.S1, self.S0 = like.ay, like.cp, like.Xj, like.S2, like.S1, like.S0
         else:
             self.ay = chain.ay  # (J,)
@@ -646,13 +653,14 @@ class _PlanarProblem:
             np.multiply(self.cp[:, None] * self.Xj, self.Xj, out=v[1])
             self.S1, self.S0 = _suffix_stack(v)  # (J + 1, T) each
         self.tau0 = np.ascontiguousarray(chain.tau0)
+        self.compliance = chain.compliance
         self._f0 = self.sag(self.tau0, slice(None), plus=self.Z)  # Z + sag0, in one buffer
 
     @property
     def f0(self) -> np.ndarray:
         """(P, T) m: each point's gap to the rest plane with the servos yielding to the loads
         without floor forces (the KKT system's right-hand side)."""
-        if getattr(self, "_f0", None) is None:  # (no chain: no sag)
+        if self._f0 is None:  # (no chain: no sag)
             self._f0 = self.Z + self.sag0
         return self._f0
 
@@ -695,7 +703,7 @@ class _PlanarProblem:
             return out.reshape(2 * L, R)
         return Z + (uw - lam[0])[self.owner] - X * (ub + lam[1])[self.owner]
 
-    def torque(self, Nf: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    def torque(self, Nf: np.ndarray, cols: np.ndarray | slice) -> np.ndarray:
         """(J, R) N m joint torques with forces Nf (P, R) on the points at samples ``cols``."""
         L = self.links
         J = L - 1
@@ -721,21 +729,21 @@ class _PlanarProblem:
     def solve(self, A: np.ndarray, cols: np.ndarray):
         """The equality-constrained split on the loaded sets A (P, R) at samples ``cols``.
 
-        Returns (N (P, R), lam (2, R), unbalanced moment (R,), rigid (R,) bool). Sets of up to 10
-        points by a vectorised Cholesky, up to 24 by batched LAPACK; larger ones (a long body lying
-        flat) on the floor's springs alone (the servos' yield between 25 or more supports left
-        out: ``rigid``, and their gaps are then judged without the sag)."""
+        Returns (N (P, R), lam (2, R), unbalanced moment (R,); ``rigid`` (R,) bool is set). Sets of
+        up to 10 points by a vectorised Cholesky, up to ``DENSE_POINTS`` by batched LAPACK; larger
+        ones (a long body lying flat) on the floor's springs alone (``rigid``: their gaps are then
+        judged without the sag)."""
         P, R = A.shape
         counts = A.sum(axis=0)
         Nf = np.zeros((P, R))
         lam = np.zeros((2, R))
         unb = np.zeros(R)
-        self.rigid = counts > 24
+        self.rigid = counts > DENSE_POINTS
         # many sets: those of similar size together (a padded set costs the square of its size);
         # a few: all by LAPACK (the loops' calls cost more than its flops)
         small = ((0, 2), (3, 3), (4, 6), (7, 10)) if R > 512 else ((0, 10),) if R >= 64 else ()
         groups = (*((lo, hi, self._solve_small) for lo, hi in small), (11 if small else 0, 24, self._solve_big),
-                  (25, P, self._solve_floor))
+                  (25, DENSE_POINTS, self._solve_big), (DENSE_POINTS + 1, P, self._solve_floor))
         bits = _col_bits(A)
         for lo, hi, how in groups:
             sel = np.flatnonzero((counts >= lo) & (counts <= hi))
@@ -744,7 +752,7 @@ class _PlanarProblem:
             if bits is not None:
                 idx, valid = _unpack_bits(bits[sel], max(int(counts[sel].max()), 1))
             else:
-                idx, valid = _pack_cols(A[:, sel])
+                idx, valid = _pack(A[:, sel])
             c = cols[sel]
             at = idx * self.X.shape[1] + c  # flat (point, sample) indices: one gather each
             Xk = np.take(self.X, at) * valid
@@ -758,7 +766,7 @@ class _PlanarProblem:
 
     def _solve_small(self, idx, valid, Xk, fk, ok, e0, e1, cols):
         K, R = idx.shape
-        H = [[None] * K for _ in range(K)]
+        H: list[list[np.ndarray]] = [[np.empty(0)] * K for _ in range(K)]
         E0 = valid.astype(float)
         if self.chain is not None and self.sorted_owner:
             # the loaded points are packed in order (owners ascending) and valid ones first: for
@@ -827,7 +835,7 @@ def _col_bits(mask: np.ndarray) -> np.ndarray | None:
 
 
 def _unpack_bits(bits: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
-    """``_pack_cols`` from ``_col_bits``: the set bits of each column, lowest first, (K, R) each."""
+    """``_pack`` from ``_col_bits``: the set bits of each column, lowest first, (K, R) each."""
     R = bits.size
     idx = np.zeros((K, R), dtype=np.int64)
     valid = np.zeros((K, R), dtype=bool)
@@ -842,13 +850,15 @@ def _unpack_bits(bits: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
     return idx, valid
 
 
-def _pack_cols(mask: np.ndarray, counts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Per column the row indices of the True entries of ``mask`` (P, R), padded: (K, R) each
-    (counts: (R,) the True entries per column, when known)."""
+def _pack(mask: np.ndarray, counts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Per column the row indices of the True entries of ``mask`` (P, R), padded: (index, valid),
+    (K, R) each, K the most in any column (>= 1); counts: (R,) the True entries per column, when
+    known. (For a (T, P) mask: ``_pack(mask.T)``, transposed back.)"""
     R = mask.shape[1]
-    if R and mask.shape[0] <= 52:
+    bits = _col_bits(mask) if R else None
+    if bits is not None:
         counts = mask.sum(axis=0) if counts is None else counts
-        return _unpack_bits(_col_bits(mask), max(int(counts.max()), 1))
+        return _unpack_bits(bits, max(int(counts.max()), 1))
     ti, pi = np.nonzero(mask.T)
     counts = np.bincount(ti, minlength=R)
     K = max(int(counts.max()) if R else 0, 1)
@@ -882,6 +892,13 @@ def _schur(Y, E0, E1, Xk, valid, two, e0, e1):
     l0 = np.where(none, 0.0, (S11 * r0 - S01 * r1) / det)
     l1 = np.where(none, 0.0, (S00 * r1 - S01 * r0) / det)
     Nk = (Y[:, 0] * l0 + Y[:, 1] * l1 - Y[:, 2]) * valid
+    # one round of refinement: an ill-conditioned set (a long, soft body) misses the balance by
+    # cond x rounding; the same complement takes the miss back
+    d0 = np.where(none, 0.0, e0 - (E0 * Nk).sum(axis=0))
+    d1 = np.where(two & ~none, e1 - (E1 * Nk).sum(axis=0), 0.0)
+    m0, m1 = (S11 * d0 - S01 * d1) / det, (S00 * d1 - S01 * d0) / det
+    Nk += (Y[:, 0] * m0 + Y[:, 1] * m1) * valid
+    l0, l1 = l0 + m0, l1 + m1
     unb = np.where(two, 0.0, (Nk * Xk).sum(axis=0) - e1)
     return Nk, np.stack([l0, l1]), unb
 
@@ -914,7 +931,8 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
                              fallback=False)
         near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
         active = first.active[:, near]
-    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, None if like is None else like.problem)
+    before = like.problem if like is not None and isinstance(like.problem, _PlanarProblem) else None
+    prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, before)
     Zp = prob.Z
     zmin = Zp.min(axis=0)
     cand = Zp < zmin + max(reach, 4 * FLOOR_SINK)
@@ -979,7 +997,7 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         ch = None if prob.chain is None else Chain(
             prob.Xj[:, todo].T, np.zeros((todo.size, Jn)), np.zeros((todo.size, Jn)),
             np.broadcast_to(prob.ay, (todo.size, Jn)).astype(float),
-            chain.compliance, prob.tau0[:, todo].T)
+            prob.compliance, prob.tau0[:, todo].T)
         gen = _Problem(prob.X[:, todo].T, np.zeros((todo.size, Pn)), prob.Z[:, todo].T, owner, stiffness,
                        target[todo], ch, True, links)
         local = np.arange(todo.size)
