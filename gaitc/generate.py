@@ -67,6 +67,8 @@ def generate(plan: Plan, profile: Profile) -> Trajectory:
     meta = {"environment": dict(plan.environment), "segments": bounds, "description": plan.description}
     if plan.counter_example:
         meta["counter_example"] = plan.counter_example
+    if plan.notes:
+        meta["notes"] = list(plan.notes)
     if not plan.is_sequence:
         meta["kind"] = plan.segments[0].kind
         meta["speed"] = plan.segments[0].motion.cruise

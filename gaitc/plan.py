@@ -85,6 +85,7 @@ class Plan:
     digest: str
     is_sequence: bool = False
     meta: dict = field(default_factory=dict)
+    notes: tuple[str, ...] = ()  # what reading changed for the user to know (ramps shrunk to fit)
 
     @property
     def duration(self) -> float:
@@ -155,8 +156,19 @@ def _set_path(mapping: Mapping, dotted: str, value: object, where: Location) -> 
             mapping.locations = {**mapping.locations, part: nxt_map.location}
             nxt = nxt_map
         mapping = nxt
+    _remember_replaced(mapping, {parts[-1]: mapping.get(parts[-1], _ABSENT)})
     mapping[parts[-1]] = value
     mapping.locations = {**mapping.locations, parts[-1]: where}
+
+
+_ABSENT = object()
+
+
+def _remember_replaced(mapping: Mapping, old: dict) -> None:
+    """Keep the values an override (``--set``, ``--duration``, a sequence item over its ``use:``
+    gait) replaced, the latest for each key, as ``mapping.replaced``: the ramps of a shortened gait
+    keep their share of the duration they were written with (``_fitted_ramp``)."""
+    setattr(mapping, "replaced", {**getattr(mapping, "replaced", {}), **old})  # noqa: B010 (not a declared field)
 
 
 def resolve(
@@ -175,6 +187,7 @@ def resolve(
     extra = dict(overrides or {})
     is_sequence = "sequence" in gait.doc
     early: list[InputError] = []
+    notes: list[str] = []
     if "profile" in extra:  # the profile is chosen before the gait is read: an override would be ignored
         early.append(InputError("the robot is chosen with --profile (a gait file's `profile:` is its default)",
                                 given(extra.pop("profile"), "override profile").where))
@@ -212,19 +225,21 @@ def resolve(
             elif seg_doc is not None:
                 r = Reader(seg_doc, (*_SEGMENT_KEYS, "label", "profile"), top.errors, _MISPLACED)
                 _segment_profile(r, profile, gait.path)
-                seg = _segment(r, profile, f"segment {i + 1}")
+                told = len(notes)
+                seg = _segment(r, profile, f"segment {i + 1}", notes)
+                notes[told:] = [f"segment {i + 1} ({seg_doc.get('label', 'inline')}): {n}" for n in notes[told:]]
             if seg is not None:
                 segments.append(seg)
             elif len(top.errors) == before:  # pragma: no cover - a segment is never dropped in silence
                 raise RuntimeError(f"segment {i + 1} of {gait.path} was not read and no error says why")
     else:
-        seg = _segment(top, profile, name)
+        seg = _segment(top, profile, name, notes)
         if seg is not None:
             segments.append(seg)
     final_rate = rate_value or profile.controller.rate
     top.raise_errors()
     plan = Plan(name, description, tuple(segments), final_rate, blend, env, counter, str(gait.path), gait.digest,
-                is_sequence)
+                is_sequence, notes=tuple(dict.fromkeys(notes)))
     samples = plan.duration * final_rate + 1  # in floats: 1e308 s must not overflow
     motion = doc.get("motion")
     if "rate" in doc:
@@ -350,6 +365,9 @@ def _segment_doc(top: Reader, item: object, where: Location, base: Path) -> Mapp
             motion = Mapping({**merged["motion"], **value})
             motion.location = value.location
             motion.locations = {**merged["motion"].locations, **value.locations}
+            # the used gait's values, then what an override of the item had replaced before
+            _remember_replaced(motion, {**{k: merged["motion"].get(k, _ABSENT) for k in value},
+                                        **getattr(value, "replaced", {})})
             value = motion
         merged[key] = value
         merged.locations[key] = item.where(key)
@@ -374,7 +392,7 @@ def _per_plane(r: Reader, key: str, dimension: str, default: float, **limits: fl
     return None if value is None else {"pitch": value, "yaw": value}
 
 
-def _segment(r: Reader, profile: Profile, label: str) -> Segment | None:
+def _segment(r: Reader, profile: Profile, label: str, notes: list[str]) -> Segment | None:
     kind_name = r.string("kind", required=True)
     kind = None
     if kind_name is not None:
@@ -411,7 +429,7 @@ def _segment(r: Reader, profile: Profile, label: str) -> Segment | None:
     direction = r.string("direction", "forward", choices=("forward", "backward"))
     offset = _per_plane(r, "offset", "angle", 0.0, minimum=-math.pi, maximum=math.pi)
     n = _plane_counts(r, profile)
-    motion = _motion(r, profile, waves, direction)
+    motion = _motion(r, profile, waves, direction, notes)
     if kind is not None:
         for axis in kind.planes:
             if not profile.joints_in(axis) and (kind.planes == (axis,)):
@@ -435,7 +453,8 @@ def _plane_counts(r: Reader, profile: Profile) -> dict | None:
     return n
 
 
-def _motion(r: Reader, profile: Profile, waves: float | None, direction: str | None) -> Motion | None:
+def _motion(r: Reader, profile: Profile, waves: float | None, direction: str | None,
+            notes: list[str]) -> Motion | None:
     mr = r.child("motion", _MOTION_KEYS, required=True)
     if mr is None:
         return None
@@ -463,6 +482,11 @@ def _motion(r: Reader, profile: Profile, waves: float | None, direction: str | N
         ramp = speed / accel
     if ramp is None:
         ramp = dur / 10.0  # eq. (31)
+    if 2 * ramp > dur + 1e-12 and (fitted := _fitted_ramp(mr, ramp, dur)) is not None:
+        notes.append(f"{mr.where('duration')}: the ramps ({ramp:g} s up and down) do not fit in {dur:g} s; "
+                     f"shrunk to {fitted[0]:.3g} s, their share ({100 * fitted[1]:.3g} %) of the file's "
+                     f"{fitted[2]:g} s")
+        ramp = fitted[0]
     if 2 * ramp > dur + 1e-12:
         key = "ramp" if mr.has("ramp") else ("accel" if mr.has("accel") else "duration")
         told = mr.where("duration")
@@ -470,3 +494,28 @@ def _motion(r: Reader, profile: Profile, waves: float | None, direction: str | N
         mr.error(f"the ramps ({ramp:g} s up and down) do not fit in the duration ({dur:g} s{source})", key)
         return None
     return Motion(speed, dur, ramp, 1 if direction != "backward" else -1)
+
+
+def _fitted_ramp(mr: Reader, ramp: float, duration: float) -> tuple[float, float, float] | None:
+    """(ramp, share, the file's duration) for a gait whose duration was shortened from outside its
+    ramps (``--duration``, ``--set motion.duration``, a sequence item's ``motion.duration`` over
+    its ``use:`` gait): the ramps keep the share of the duration they had. None when the ramps
+    (``ramp``/``accel``) were written where the duration was (both on the command line, or both in
+    one file), or had no room in the duration they were written with either."""
+    from gaitc.units import parse_quantity
+
+    def origin(where: Location) -> str:
+        return "options" if not where.line else where.file  # an option's Location has no line
+
+    old = getattr(mr.mapping, "replaced", {}).get("duration", _ABSENT)
+    ramp_keys = [k for k in ("ramp", "accel") if mr.has(k)]
+    if old is _ABSENT or any(origin(mr.where(k)) == origin(mr.where("duration")) for k in ramp_keys):
+        return None
+    try:
+        file_duration = parse_quantity(old, "time")
+    except InputError:
+        return None
+    share = ramp / file_duration if file_duration > 0 else math.inf
+    if not share <= 0.5:
+        return None
+    return share * duration, share, file_duration

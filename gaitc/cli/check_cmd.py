@@ -7,16 +7,12 @@ import sys
 import click
 
 from gaitc.cli.common import (
+    GaitOptions,
     check_target,
-    duration_option,
     estimator_options,
-    friction_option,
     gait_argument,
-    load_input,
-    parse_overrides,
+    gait_options,
     profile_option,
-    rate_option,
-    set_option,
     value_sources,
 )
 from gaitc.cli.completion_cmd import targets
@@ -25,22 +21,18 @@ from gaitc.cli.completion_cmd import targets
 @click.command(name="check")
 @gait_argument
 @profile_option
-@friction_option
 @estimator_options
 @click.option("--target", "-t", metavar="T", shell_complete=targets,
               help="Check for this target: a wire target makes the line budget an error.")
-@rate_option
-@duration_option
-@set_option
+@gait_options
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object (docs/check.md) instead of tables.")
 @click.option("--engine", type=click.Choice(["estimator", "mujoco"]), default="estimator", show_default=True,
               help="Where the joint torques come from: the built-in estimator, or the same trajectory "
               "simulated in MuJoCo on the same body (sim extra: pip install 'gaitc[sim]').")
 @click.pass_context
-def command(ctx: click.Context, gait: str, profile: str | None, friction: float | None, friction_model: str,
-            window: float, target: str | None, rate: float | None, duration: float | None, overrides: tuple[str, ...],
-            as_json: bool, engine: str) -> None:
+def command(ctx: click.Context, gait: str, profile: str | None, friction_model: str, window: float,
+            target: str | None, gait_opts: GaitOptions, as_json: bool, engine: str) -> None:
     """Check GAIT|SEQUENCE against every servo limit, self-collision, the serial line budget and
     the joint torques (from the built-in estimator, or with --engine mujoco from a MuJoCo run).
 
@@ -48,7 +40,7 @@ def command(ctx: click.Context, gait: str, profile: str | None, friction: float 
     """
     from dataclasses import replace
 
-    from gaitc.check import resolve_environment, run_checks
+    from gaitc.check import run_checks
     from gaitc.errors import ExitCode
 
     tgt = None
@@ -56,13 +48,10 @@ def command(ctx: click.Context, gait: str, profile: str | None, friction: float 
         from gaitc.targets import get_target
 
         tgt = get_target(target)
-    values = parse_overrides(overrides)
-    traj, prof = load_input(gait, profile, rate, duration, values or None, window=window)
+    traj, prof = gait_opts.load(gait, profile, window=window)
     if tgt is not None:
         check_target(tgt, traj, prof)  # a profile the target cannot drive: before the long check
-    env = None  # the gait's environment, else the default floor
-    if friction is not None:  # keep the gait's slope, change the floor's mu
-        env = replace(resolve_environment(traj)[0], friction=friction)
+    env = gait_opts.environment(traj)  # --friction on the gait's slope, else the gait's floor
     from gaitc.cli.simulate_cmd import progress_bar
 
     # a bar on a terminal while MuJoCo runs (the estimator takes a fraction of a second)
@@ -72,7 +61,8 @@ def command(ctx: click.Context, gait: str, profile: str | None, friction: float 
                             purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
                             engine=engine, progress=tick)
     if as_json:
-        sources = value_sources(ctx, gait, values)  # where each setting came from (docs/check.md)
+        # where each setting came from (docs/check.md)
+        sources = value_sources(ctx, gait, gait_opts.overrides(friction=False))
         report = replace(report, settings={**report.settings, "sources": sources})
         click.echo(report.to_json())
     else:

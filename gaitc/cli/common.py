@@ -14,7 +14,9 @@ the user did not write.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -186,6 +188,89 @@ def set_option(func: Callable) -> Callable:
                         help="Override a gait key, e.g. --set amplitude=40deg --set motion.speed=5cm/s.")(func)
 
 
+def friction_option(func: Callable) -> Callable:
+    return click.option("--friction", type=Quantity("number", **limits.FRICTION), metavar="MU",
+                        help="Floor friction coefficient (default: the gait's environment.friction, "
+                             "else 0.3).")(func)
+
+
+# the gait keys each option sets: the same key given twice (`--set rate=... --rate ...`) is refused
+_OPTION_KEYS = {"--rate": ("rate",), "--duration": ("motion.duration",),
+                "--friction": ("friction", "environment.friction")}
+
+
+@dataclass(frozen=True)
+class GaitOptions:
+    """The gait options of every command that takes a gait: ``--rate``, ``--duration``, ``--set``,
+    ``--friction`` (``gait_options`` declares them once). Each value is read by the gait file's own
+    rules, and an error about it names the option."""
+
+    rate: float | None = None
+    duration: float | None = None
+    sets: tuple[str, ...] = ()
+    friction: float | None = None
+
+    def overrides(self, *, friction: bool = True) -> dict[str, object]:
+        """``--set`` pairs (``parse_overrides``) and ``--friction`` as located gait keys; a key set
+        twice (by ``--set`` and by its own option) is refused, never silently chosen."""
+        from gaitc.reader import Given
+
+        values = parse_overrides(self.sets)
+        given = {"--rate": self.rate, "--duration": self.duration, "--friction": self.friction}
+        for option, keys in _OPTION_KEYS.items():
+            if given[option] is None:
+                continue
+            for key, value in values.items():
+                inner = value.value if isinstance(value, Given) else value
+                nested = any(k.startswith(f"{key}.") and isinstance(inner, dict) and k[len(key) + 1:] in inner
+                             for k in keys)
+                if key in keys or nested:
+                    raise InputError(f"{keys[-1]} is also set by --set {key}; give one of them",
+                                     Location(option))
+        if friction and self.friction is not None:
+            values["friction"] = Given(self.friction, Location("--friction"))
+        return values
+
+    def load(self, spec: str, profile: str | None, *, window: float | None = None):
+        """(Trajectory, Profile) of a gait or a compiled sequence with these options applied (``load_input``).
+
+        ``--friction`` is the floor: for a gait its ``environment.friction``, for a compiled
+        sequence the environment it records, changed for this run."""
+        from gaitc.sequence_io import is_sequence_file
+
+        sequence = is_sequence_file(spec)
+        values = self.overrides(friction=not sequence)
+        traj, prof = load_input(spec, profile, self.rate, self.duration, values or None, window=window)
+        if sequence and self.friction is not None:
+            traj.meta["environment"] = {**(traj.meta.get("environment") or {}), "friction": self.friction}
+        return traj, prof
+
+    def environment(self, traj):
+        """The floor ``--friction`` gives (the gait's slope kept), or None: the gait's own floor."""
+        if self.friction is None:
+            return None
+        from dataclasses import replace
+
+        from gaitc.check import resolve_environment
+
+        return replace(resolve_environment(traj)[0], friction=self.friction)
+
+
+def gait_options(func: Callable) -> Callable:
+    """``--rate``, ``--duration``, ``--set`` and ``--friction``, passed to the command as one
+    ``gait_opts: GaitOptions``: every command that takes a gait takes these, defined here once."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, rate: float | None = None, duration: float | None = None,
+                overrides: tuple[str, ...] = (), friction: float | None = None, **kwargs: Any) -> Any:
+        return func(*args, gait_opts=GaitOptions(rate, duration, tuple(overrides), friction), **kwargs)
+
+    command: Callable = wrapper
+    for option in (friction_option, set_option, duration_option, rate_option):
+        command = option(command)
+    return command
+
+
 def parse_overrides(pairs: tuple[str, ...] | list[str]) -> dict[str, object]:
     """``KEY=VALUE`` pairs into ``{KEY: Given(value, Location("--set KEY"))}``; each value is read
     as YAML (``0.3``, ``40deg``, ``{pitch: 20deg}``) by the same safe, bounded loader as a file."""
@@ -242,6 +327,10 @@ def load_input(
         traj, prof = compile_gait(spec, profile, rate=None if rate is None else given(rate, "--rate"),
                                   duration=None if duration is None else given(duration, "--duration"),
                                   overrides=overrides)
+    for note in traj.meta.pop("notes", ()):  # what reading changed (ramps shrunk to fit --duration)
+        from gaitc.cli.output import printable
+
+        click.echo(f"gaitc: note: {printable(note)}", err=True)
     check_window(window, traj.duration)
     return traj, prof
 
@@ -267,12 +356,6 @@ def _load_sequence(spec: str, profile_spec: str | None, rate: float | None):
     if rate is not None and abs(rate - traj.rate) > 1e-9 * rate:
         raise InputError(f"the sequence is sampled at {traj.rate:g} Hz; --rate {rate:g} would need resampling")
     return traj, loaded.profile
-
-
-def friction_option(func: Callable) -> Callable:
-    return click.option("--friction", type=Quantity("number", **limits.FRICTION), metavar="MU",
-                        help="Floor friction coefficient (default: the gait's environment.friction, "
-                             "else 0.3).")(func)
 
 
 def window_option(func: Callable) -> Callable:

@@ -6,18 +6,7 @@ import sys
 
 import click
 
-from gaitc.cli.common import (
-    check_target,
-    duration_option,
-    estimator_options,
-    friction_option,
-    gait_argument,
-    load_input,
-    parse_overrides,
-    profile_option,
-    rate_option,
-    set_option,
-)
+from gaitc.cli.common import GaitOptions, check_target, estimator_options, gait_argument, gait_options, profile_option
 from gaitc.cli.completion_cmd import targets
 
 
@@ -48,35 +37,27 @@ def _target_for(target: str | None, output: str | None):
               "-o suffix, else json.")
 @click.option("--output", "-o", metavar="FILE", help="Output file (written whole or not at all). Default: "
               "stdout for text targets.")
-@rate_option
-@duration_option
-@set_option
-@friction_option
+@gait_options
 @estimator_options
 @click.option("--force", is_flag=True, help="Write even if the check finds violations (angles are still "
               "clamped to each servo's range).")
-def command(gait: str, profile: str | None, target: str | None, output: str | None, rate: float | None,
-            duration: float | None, overrides: tuple[str, ...], friction: float | None, friction_model: str,
-            window: float, force: bool) -> None:
+def command(gait: str, profile: str | None, target: str | None, output: str | None, gait_opts: GaitOptions,
+            friction_model: str, window: float, force: bool) -> None:
     """Compile GAIT for a robot into a trajectory, a servo script or wire bytes.
 
     The sequence is checked first; a violation stops the compile (exit 1) unless --force.
     """
     from gaitc.check import render_findings, run_checks
     from gaitc.cli.output import warn
-    from gaitc.errors import ExitCode, Location
+    from gaitc.errors import ExitCode
     from gaitc.fileio import check_output, write_atomic
-    from gaitc.reader import Given
 
-    values = parse_overrides(overrides)
-    if friction is not None:
-        values["friction"] = Given(friction, Location("--friction"))
     tgt = _target_for(target, output)
-    traj, prof = load_input(gait, profile, rate, duration, values or None, window=window)
+    traj, prof = gait_opts.load(gait, profile, window=window)
     if output:
         check_output(output)  # before the check's work: a missing folder, an input as the output
     check_target(tgt, traj, prof)  # a profile the target cannot drive: before the long check
-    report = run_checks(traj, prof, None, friction_model=friction_model, window=window,
+    report = run_checks(traj, prof, gait_opts.environment(traj), friction_model=friction_model, window=window,
                         purpose="wire" if tgt.kind == "wire" else "file", target=tgt.name)
     if not report.ok:
         render_findings(report)

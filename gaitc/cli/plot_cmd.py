@@ -4,17 +4,7 @@ from __future__ import annotations
 
 import click
 
-from gaitc.cli.common import (
-    duration_option,
-    estimator_options,
-    friction_option,
-    gait_argument,
-    load_input,
-    parse_overrides,
-    profile_option,
-    rate_option,
-    set_option,
-)
+from gaitc.cli.common import GaitOptions, estimator_options, gait_argument, gait_options, profile_option
 
 
 def _what(text: str) -> tuple[str, ...]:
@@ -82,17 +72,13 @@ def _size(text: str | None) -> tuple[float, float] | None:
 @click.option("--max-frames", type=click.IntRange(2, 2000), default=240, show_default=True,
               help="Most frames in an animation (longer gaits are played with fewer frames per second).")
 @profile_option
-@friction_option
 @estimator_options
-@rate_option
-@duration_option
-@set_option
+@gait_options
 @click.option("--size", "size_text", metavar="WxH", help="Figure size in inches (default: from the content).")
 @click.option("--dpi", type=click.FloatRange(20, 600), default=None, help="Pixels per inch (default 100; GIF 80).")
 def command(gait: str, output: str, what_text: str, at_text: str | None, snapshots: int, animate: bool,
-            fps: float, max_frames: int, profile: str | None, friction: float | None, friction_model: str,
-            window: float, rate: float | None, duration: float | None, overrides: tuple[str, ...],
-            size_text: str | None, dpi: float | None) -> None:
+            fps: float, max_frames: int, profile: str | None, friction_model: str, window: float,
+            gait_opts: GaitOptions, size_text: str | None, dpi: float | None) -> None:
     """Plot GAIT|SEQUENCE: joint angles with each servo's range, estimated torques with the limit,
     and the body's shape at chosen times; or, with --animate -o FIG.gif, the body moving.
 
@@ -114,9 +100,9 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
         raise InputError(f"-o {output}: the figure is written as .png, .svg or .pdf (or .gif with --animate)")
     what = _what(what_text)
     size = _size(size_text)
-    traj, prof = load_input(gait, profile, rate, duration, parse_overrides(overrides) or None, window=window)
+    traj, prof = gait_opts.load(gait, profile, window=window)
     check_output(output)
-    est, sustained = _estimate(traj, prof, friction, friction_model, window,
+    est, sustained = _estimate(traj, prof, gait_opts, friction_model, window,
                                needed=animate or "torques" in what or "shape" in what)
     world = est.world if est is not None else None
     title = f"{traj.provenance.gait} on {prof.name}"
@@ -151,17 +137,13 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
     click.echo(f"wrote {output} ({', '.join(what)}; {round(w)}x{round(h)} px)")
 
 
-def _estimate(traj, prof, friction: float | None, model: str, window: float, needed: bool):
+def _estimate(traj, prof, gait_opts: GaitOptions, model: str, window: float, needed: bool):
     """(TorqueEstimate or None, sustained torque (T, J) or None) on the gait's floor (or --friction)."""
     if not needed:
         return None, None
-    from dataclasses import replace
-
     from gaitc.check import resolve_environment
     from gaitc.dynamics import estimate
 
-    env = resolve_environment(traj)[0]
-    if friction is not None:
-        env = replace(env, friction=friction)
+    env = gait_opts.environment(traj) or resolve_environment(traj)[0]
     est = estimate(traj, prof, env, friction_model=model, window=window)
     return est, est.sustained_torque

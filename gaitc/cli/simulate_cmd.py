@@ -7,18 +7,7 @@ import sys
 
 import click
 
-from gaitc.cli.common import (
-    Quantity,
-    duration_option,
-    friction_option,
-    gait_argument,
-    load_input,
-    parse_overrides,
-    profile_option,
-    rate_option,
-    set_option,
-    window_option,
-)
+from gaitc.cli.common import GaitOptions, Quantity, gait_argument, gait_options, profile_option, window_option
 from gaitc.limits import SLOPE
 
 
@@ -40,9 +29,7 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
 @click.command(name="simulate")
 @gait_argument
 @profile_option
-@rate_option
-@duration_option
-@set_option
+@gait_options
 @click.option("--export-mjcf", "export", metavar="FILE", help="Write the MJCF model of the scene (profile, "
               "floor, bars, slope; keyframe 'start' = the rest pose the run starts from).")
 @click.option("--export-only", is_flag=True, help="With --export-mjcf: write the model and do not run.")
@@ -58,7 +45,6 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
               "of the gait moves the body.")
 @click.option("--slope", type=Quantity("angle", **SLOPE), metavar="A", help="Floor incline, uphill toward --toward "
               "(default: the gait's environment.slope, else 0).")
-@friction_option
 @click.option("--timestep", type=Quantity("time", positive=True), default="1ms", show_default=True,
               help="Physics time step.")
 @click.option("--integrator", type=click.Choice(["implicitfast", "implicit", "Euler", "RK4"]),
@@ -94,10 +80,10 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
 @click.option("--no-estimate", is_flag=True, help="Do not run the built-in estimator for the ratio column.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", metavar="FIG", help="Write a figure of the path and the torques (plot extra).")
-def command(gait: str, profile: str | None, rate: float | None, duration: float | None,
-            overrides: tuple[str, ...], export: str | None, export_only: bool, heights: tuple[float, ...],
-            distances: tuple[float, ...], obstacle_width: float | None, toward: str, slope: float | None,
-            friction: float | None, timestep: float, integrator: str, solver: str, iterations: int, cone: str,
+def command(gait: str, profile: str | None, gait_opts: GaitOptions, export: str | None, export_only: bool,
+            heights: tuple[float, ...], distances: tuple[float, ...], obstacle_width: float | None, toward: str,
+            slope: float | None,
+            timestep: float, integrator: str, solver: str, iterations: int, cone: str,
             condim: str, solref: str | None, solimp: str | None, kp: float | None,
             stall_deflection: float | None, kv: float | None,
             armature: float, settle: float, interpolation: str, window: float, tracking_tolerance: float,
@@ -120,8 +106,7 @@ def command(gait: str, profile: str | None, rate: float | None, duration: float 
     if distances and len(distances) not in (1, len(heights)):
         raise InputError(f"give one --obstacle-distance, or one per --obstacle-height ({len(heights)})")
     require_mujoco()
-    values = parse_overrides(overrides)
-    traj, prof = load_input(gait, profile, rate, duration, values or None, window=window)
+    traj, prof = gait_opts.load(gait, profile, window=window)
     from gaitc.fileio import check_output
 
     for path in (export, plot):
@@ -130,7 +115,7 @@ def command(gait: str, profile: str | None, rate: float | None, duration: float 
     defaults = SimSettings()
     settings = SimSettings(
         timestep=timestep, integrator=integrator, solver=solver, iterations=iterations, cone=cone,
-        condim=int(condim), friction=friction, kp=kp, stall_deflection=stall_deflection, kv=kv,
+        condim=int(condim), friction=gait_opts.friction, kp=kp, stall_deflection=stall_deflection, kv=kv,
         armature=armature, settle=settle,
         interpolation=interpolation, slope=slope,
         solref=_pair(solref, 2, "solref") or defaults.solref,  # type: ignore[arg-type]

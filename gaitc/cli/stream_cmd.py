@@ -17,13 +17,12 @@ import click
 
 from gaitc.cli.common import (
     ENVIRONMENT,
+    GaitOptions,
     Quantity,
-    duration_option,
     environment_default,
     gait_argument,
-    load_input,
+    gait_options,
     profile_option,
-    rate_option,
 )
 from gaitc.cli.completion_cmd import ports, protocols
 from gaitc.stream.transport import BAUD_RANGE, MAX_WRITE_TIMEOUT
@@ -42,8 +41,7 @@ _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "
               help=f"Wire protocol (default: the profile's): {', '.join(_WIRE)}.")
 @click.option("--baud", type=click.IntRange(*BAUD_RANGE), metavar="N",
               help=f"Baud rate, {BAUD_RANGE[0]} to {BAUD_RANGE[1]:,} (default: the profile's).")
-@rate_option
-@duration_option
+@gait_options
 @click.option("--loop", "loops", type=click.IntRange(min=1), default=1, show_default=True, metavar="N",
               help="Play the sequence N times (joined by a slow move when its end and start differ).")
 @click.option("--dry-run", is_flag=True, help="Do everything (check, encode, time the frames) but open no port.")
@@ -58,8 +56,8 @@ _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
 @click.pass_context
 def command(ctx: click.Context, gait: str, port: str | None, profile: str | None, protocol: str | None,
-            baud: int | None, rate: float | None, duration: float | None, loops: int, dry_run: bool,
-            verify: bool, force: bool, write_timeout: float, realtime: bool, as_json: bool) -> None:
+            baud: int | None, gait_opts: GaitOptions, loops: int, dry_run: bool, verify: bool, force: bool,
+            write_timeout: float, realtime: bool, as_json: bool) -> None:
     """Stream GAIT|SEQUENCE live to the servo controller on PORT.
 
     Frames go out on absolute deadlines from a monotonic clock. Before the first frame the robot moves
@@ -72,7 +70,7 @@ def command(ctx: click.Context, gait: str, port: str | None, profile: str | None
 
     with Interrupts() as interrupts:
         try:
-            _stream(ctx, interrupts, gait, port, profile, protocol, baud, rate, duration, loops, dry_run, verify,
+            _stream(ctx, interrupts, gait, port, profile, protocol, baud, gait_opts, loops, dry_run, verify,
                     force, write_timeout, realtime, as_json)
         except Abort as exc:  # a stop signal before the port was open: nothing was sent, nothing to stop
             interrupts.settle()
@@ -86,8 +84,8 @@ def command(ctx: click.Context, gait: str, port: str | None, profile: str | None
 
 
 def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile: str | None,
-            protocol: str | None, baud: int | None, rate: float | None, duration: float | None, loops: int,
-            dry_run: bool, verify: bool, force: bool, write_timeout: float, realtime: bool, as_json: bool) -> None:
+            protocol: str | None, baud: int | None, gait_opts: GaitOptions, loops: int, dry_run: bool,
+            verify: bool, force: bool, write_timeout: float, realtime: bool, as_json: bool) -> None:
     """The stream command's work, with the stop signals already handled (``interrupts``)."""
     from gaitc.cli.output import warn
     from gaitc.errors import ExitCode, InputError
@@ -98,7 +96,7 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
     if not dry_run and not port:
         raise InputError("--port is required (or --dry-run to stream to nowhere)")
     check_write_timeout(write_timeout)
-    traj, prof = load_input(gait, profile, rate, duration)
+    traj, prof = gait_opts.load(gait, profile)
     if traj.meta.get("profile_mismatch"):  # another robot's calibration and limits on this one
         if not force:
             raise InputError(f"not streamed: {traj.meta['profile_mismatch']}: streaming a sequence with another "
@@ -112,7 +110,7 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
         _note(f"--verify: {sprof.controller.protocol} has no error read-back; streaming without it")
     # the line budget first: a rate the line cannot carry is refused before anything else
     session.check_line_budget(sprof, traj.rate, verify)
-    report = _check(traj, sprof, force, as_json)
+    report = _check(traj, sprof, gait_opts.environment(traj), force, as_json)
     plan = session.build_plan(traj, sprof, loops=loops, force=force)
     if force and report is not None and not report.ok:
         warn(f"--force: STREAMING A SEQUENCE THAT FAILS THE CHECK ({len(report.errors)} violation(s)); "
@@ -156,12 +154,13 @@ def _note(message: str) -> None:
     click.echo(f"gaitc: {message}", err=True)
 
 
-def _check(traj, prof, force: bool, as_json: bool):
-    """Run the checks for the wire; exit 1 on a violation unless ``force``."""
+def _check(traj, prof, env, force: bool, as_json: bool):
+    """Run the checks for the wire (on ``env``: --friction, else the gait's floor); exit 1 on a
+    violation unless ``force``."""
     from gaitc.check import render_findings, run_checks
     from gaitc.errors import ExitCode
 
-    report = run_checks(traj, prof, None, purpose="wire")
+    report = run_checks(traj, prof, env, purpose="wire")
     if report.ok:
         return report
     render_findings(report)

@@ -6,22 +6,21 @@ import sys
 
 import click
 
-from gaitc.cli.common import duration_option, estimator_options, profile_option, rate_option, set_option
+from gaitc.cli.common import GaitOptions, estimator_options, gait_options, profile_option
 from gaitc.cli.completion_cmd import gaits
 
 
-def setup_for(gait: str, profile: str | None, rate: float | None, duration: float | None,
-              overrides: tuple[str, ...], friction_model: str, window: float, series: tuple[int, ...] = (),
-              probe: dict[str, float] | None = None):
+def setup_for(gait: str, profile: str | None, gait_opts: GaitOptions, friction_model: str, window: float,
+              series: tuple[int, ...] = (), probe: dict[str, float] | None = None):
     """(Setup, Profile) shared by sweep and tune: the gait file resolved, the profile loaded.
 
-    The fixed part (``--set``, ``--rate``, ``--duration``, ``--window``) is read once with one point
-    of the grid (``probe``): an error about an option is bad input (exit 2) naming the option, not a
+    The fixed part (``--set``, ``--friction``, ``--rate``, ``--duration``, ``--window``) is read once
+    with one point of the grid (``probe``): an error about an option is bad input (exit 2) naming the option, not a
     failed row at every point; errors that depend on the point stay the rows' own.
     """
     from gaitc.analysis.evaluate import Setup
     from gaitc.analysis.grid import canonical_key
-    from gaitc.cli.common import parse_overrides, plain
+    from gaitc.cli.common import plain
     from gaitc.errors import InputError
     from gaitc.plan import DEFAULT_PROFILE, load_gait
     from gaitc.profile import load_profile
@@ -32,7 +31,8 @@ def setup_for(gait: str, profile: str | None, rate: float | None, duration: floa
                          "or a built-in gait name")
     gait_file = load_gait(gait)
     prof = load_profile(profile or gait_file.profile or DEFAULT_PROFILE)
-    located = {canonical_key(k): v for k, v in parse_overrides(overrides).items()}
+    located = {canonical_key(k): v for k, v in gait_opts.overrides().items()}
+    rate, duration = gait_opts.rate, gait_opts.duration
     _refuse_bad_options(gait_file, prof, rate, duration, located, probe or {}, window)
     return Setup(str(gait_file.path.resolve()), prof, rate, duration, plain(located), friction_model, window,
                  series), prof
@@ -164,9 +164,7 @@ class _Progress:
                    "for a grid.")
 @profile_option
 @estimator_options
-@rate_option
-@duration_option
-@set_option
+@gait_options
 @click.option("--joint", "joint_text", metavar="J,...",
               help="Joints to show (names like j8, 0-based indices, or chapter:9); with --plot on a 1-D "
                    "sweep their torque over time is drawn too (the chapter's Figs. 8-9).")
@@ -180,9 +178,8 @@ class _Progress:
               help="Send the points to a Dask cluster: a scheduler's tcp://HOST:PORT, or local:N for N worker "
                    "processes here (cluster extra: pip install 'gaitc[cluster]'). The rows are the same.")
 def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_model: str, window: float,
-            rate: float | None, duration: float | None, overrides: tuple[str, ...], joint_text: str | None,
-            as_json: bool, csv_path: str | None, plot_path: str | None, transpose: bool, jobs: int | None,
-            scheduler: str | None) -> None:
+            gait_opts: GaitOptions, joint_text: str | None, as_json: bool, csv_path: str | None,
+            plot_path: str | None, transpose: bool, jobs: int | None, scheduler: str | None) -> None:
     """Compile and check GAIT at every point of a parameter grid.
 
     Prints, per point, pass/fail, the worst torque margin ((limit - peak) / limit over the joints),
@@ -219,8 +216,10 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         from gaitc.plot import require_matplotlib
 
         require_matplotlib()
-    setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window,
-                            probe=grid(axes)[0])
+    setup, prof = setup_for(gait, profile, gait_opts, friction_model, window, probe=grid(axes)[0])
+    fixed = [a.key for a in axes if a.key in setup.base]
+    if fixed:
+        raise InputError(f"--vary {fixed[0]} is also fixed by --set/--friction; drop one of them")
     joints = parse_joints(joint_text, prof)
     if plot_path and joints and len(axes) == 1 and count <= 12:
         from dataclasses import replace

@@ -5,14 +5,7 @@ from __future__ import annotations
 
 import click
 
-from gaitc.cli.common import (
-    duration_option,
-    estimator_options,
-    friction_option,
-    profile_option,
-    rate_option,
-    set_option,
-)
+from gaitc.cli.common import GaitOptions, estimator_options, gait_options, profile_option
 from gaitc.cli.completion_cmd import gaits
 
 
@@ -37,11 +30,8 @@ def _describe_row(row) -> str:
                    "that passes.")
 @click.option("--output", "-o", metavar="TUNED.yaml", help="Write the tuned gait file (atomically).")
 @profile_option
-@friction_option
 @estimator_options
-@rate_option
-@duration_option
-@set_option
+@gait_options
 @click.option("--points", type=click.IntRange(3, 1000), default=17, show_default=True,
               help="Values of the first, even scan of the interval.")
 @click.option("--tolerance", metavar="X", help="How close the pass/fail bounds are found (default: 1/1000 "
@@ -49,8 +39,7 @@ def _describe_row(row) -> str:
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON (SI numbers).")
 @click.option("--jobs", "-j", type=click.IntRange(1, 256), default=None, help="Worker processes for the scan.")
 def command(gait: str, key_text: str, within: str, goal: str, output: str | None, profile: str | None,
-            friction: float | None, friction_model: str, window: float, rate: float | None,
-            duration: float | None, overrides: tuple[str, ...], points: int, tolerance: str | None,
+            friction_model: str, window: float, gait_opts: GaitOptions, points: int, tolerance: str | None,
             as_json: bool, jobs: int | None) -> None:
     """Find the value of one gait key within LO:HI that passes every check with the largest torque
     margin (or, with --goal speed, the fastest gait that passes), and write the tuned gait file.
@@ -60,7 +49,6 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
     Exit 0 when a value passes, 1 when none in the interval does, 2 on bad input.
     """
     import json
-    from dataclasses import replace
     from pathlib import Path
 
     from gaitc.analysis.grid import canonical_key, parse_interval
@@ -78,13 +66,11 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
             raise InputError(f"must be greater than zero, got {tolerance}", Location("--tolerance"))
     if output and Path(output).suffix.lower() not in (".yaml", ".yml"):
         raise InputError(f"-o {output}: a tuned gait file is YAML (.yaml)")
-    setup, prof = setup_for(gait, profile, rate, duration, overrides, friction_model, window, probe={key: lo})
+    setup, prof = setup_for(gait, profile, gait_opts, friction_model, window, probe={key: lo})
     if output:
         from gaitc.fileio import check_output
 
         check_output(output)
-    if friction is not None:
-        setup = replace(setup, base={**setup.base, "environment.friction": friction})
     if key in setup.base:
         raise InputError(f"--adjust {key_text} is also fixed by --set/--friction; drop one of them")
     with _Progress(points, f"tune {key_text}") as bar:
@@ -92,7 +78,7 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
                       jobs=jobs, progress=bar.advance)
     written = None
     if result.ok and output:
-        written = _write_tuned(gait, output, result, setup, profile, rate, duration, prof)
+        written = _write_tuned(gait, output, result, setup, profile, gait_opts.rate, gait_opts.duration, prof)
     if as_json:
         click.echo(json.dumps(_to_json(result, written), indent=2, allow_nan=False))
     else:
