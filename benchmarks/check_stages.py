@@ -59,8 +59,9 @@ def stages(gait: str) -> None:
 def chain(n: int) -> Profile:
     servo = Servo((-1.6, 1.6), 5.0, 1.0, 0.8)
     links = tuple(Link(f"l{k}", 0.07, 0.1, (0.07, 0.033, 0.055), (1e-5, 1e-5, 1e-5)) for k in range(n))
-    joints = tuple(Joint(f"j{k}", "pitch" if k % 2 == 0 else "yaw", servo, k) for k in range(n - 1))
-    return Profile(f"chain-{n}", "benchmark", links, joints, Controller("mini-ssc", 9600, 30.0))
+    joints = tuple(Joint(f"j{k}", "pitch" if k % 2 == 0 else "yaw", servo) for k in range(n - 1))
+    return Profile(f"chain-{n}", "benchmark", links, joints,
+                   Controller("mini-ssc", 9600, 30.0, channels=tuple(range(n - 1))))
 
 
 def collision_scaling() -> None:

@@ -183,9 +183,10 @@ def matrix_profile(case: Case, strength: float = 1.0):
                   stall_deflection=math.radians(case.deflection))
     plane = FAMILIES[case.family][1]
     axes = ["pitch" if plane == "planar" or j % 2 == 0 else "yaw" for j in range(case.links - 1)]
-    joints = tuple(Joint(f"j{j + 1}", a, servo, j) for j, a in enumerate(axes))
+    joints = tuple(Joint(f"j{j + 1}", a, servo) for j, a in enumerate(axes))
     name = f"matrix-{case.family.split()[0]}-{case.number}"
-    return Profile(name, case.label, links, joints, Controller("maestro", 115200, RATE))
+    controller = Controller("maestro", 115200, RATE, channels=tuple(range(len(axes))))
+    return Profile(name, case.label, links, joints, controller)
 
 
 def matrix_trajectory(case: Case, profile):

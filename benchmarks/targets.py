@@ -35,8 +35,9 @@ DEG = math.pi / 180
 
 def profile(servo: Servo, channels: list[int], protocol: str, model: str | None = None) -> Profile:
     links = tuple(Link(f"l{k}", 0.07, 0.1, (0.07, 0.03, 0.03), (1e-5, 1e-5, 1e-5)) for k in range(JOINTS + 1))
-    joints = tuple(Joint(f"j{k + 1}", "pitch", servo, ch) for k, ch in enumerate(channels))
-    return Profile("bench", "", links, joints, Controller(protocol, 115200, RATE, model=model))
+    joints = tuple(Joint(f"j{k + 1}", "pitch", servo) for k in range(len(channels)))
+    controller = Controller(protocol, 115200, RATE, model=model, channels=tuple(channels))
+    return Profile("bench", "", links, joints, controller)
 
 
 def median_time(fn, runs: int = 3) -> float:

@@ -69,7 +69,6 @@ class Joint:
     name: str
     axis: Axis
     servo: Servo
-    channel: int
     offset: float = 0.0
     sign: int = 1
     home: float = 0.0
@@ -87,6 +86,7 @@ class Controller:
     torque_after: after streaming, leave the servos holding (``on``) or let go (``off``: bus servos
                   torque off, Maestro and SSC-32 pulses off; a Mini SSC II cannot, it keeps holding)
     options:  target-specific settings (validated by the target)
+    channels: the channel (bus ID, servo number) each joint is wired to, head first
     """
 
     protocol: str
@@ -98,6 +98,7 @@ class Controller:
     end: str = "hold"
     torque_after: str = "on"
     options: dict = field(default_factory=dict, compare=False)
+    channels: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -112,6 +113,11 @@ class Profile:
     source: str = ""
     digest: str = ""
     notes: str = ""
+
+    def __post_init__(self) -> None:
+        if len(self.controller.channels) != len(self.joints):
+            raise ValueError(f"profile {self.name}: {len(self.controller.channels)} controller channels for "
+                             f"{len(self.joints)} joints")
 
     @property
     def length(self) -> float:

@@ -73,11 +73,9 @@ def parse_profile(doc: Mapping) -> Profile:
     top.raise_errors()
     if controller is None or joints is None:  # pragma: no cover - errors raised above
         raise InputError("invalid profile")
-    channels = controller.options.pop("_channels")
-    joints = tuple(replace(j, channel=c) for j, c in zip(joints, channels, strict=True))
-    _ssc_overlap(top, controller, joints)
+    _ssc_overlap(top, controller, tuple(joints))
     top.raise_errors()
-    return Profile(name, description, tuple(links), joints, controller, notes=notes)
+    return Profile(name, description, tuple(links), tuple(joints), controller, notes=notes)
 
 
 def _links(top: Reader) -> list[Link]:
@@ -261,7 +259,7 @@ def _joints(top: Reader, n: int) -> list[Joint] | None:
     joints = []
     for j in range(n):
         sv = servos[j] or servo
-        joint = Joint(names[j], axes[j], sv, j, offsets[j], signs[j], home[j])
+        joint = Joint(names[j], axes[j], sv, offsets[j], signs[j], home[j])
         servo_home = joint.sign * joint.home + joint.offset
         if not sv.range[0] <= servo_home <= sv.range[1]:
             top.error(f"joint {names[j]}: home (after calibration) lies outside the servo range", "home")
@@ -305,8 +303,7 @@ def _controller(top: Reader, n: int) -> Controller | None:
             _ssc_pulse(Reader(raw, None, r.errors))
         else:
             r.error("expected a mapping of target settings", "options")
-    options["_channels"] = channels
-    return Controller(protocol, baud, rate, model, device, crc, end, torque_after, options)
+    return Controller(protocol, baud, rate, model, device, crc, end, torque_after, options, tuple(channels))
 
 
 def _ssc_pulse(options: Reader) -> None:

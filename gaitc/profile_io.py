@@ -46,7 +46,7 @@ def profile_document(profile: Profile) -> dict:
     doc["servo"] = _servo_changes(None, base)
     c = profile.controller
     controller: dict = {"protocol": c.protocol, "baud": c.baud, "rate": c.rate,
-                        "channels": [j.channel for j in joints]}
+                        "channels": list(c.channels)}
     if c.model is not None:
         controller["model"] = c.model
     controller.update(device=c.device, crc=c.crc, end=c.end, torque_after=c.torque_after)

@@ -5,6 +5,8 @@ These do not use gaitc's loaders or compiler, so the tests stay independent of t
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from gaitc.model import Controller, Joint, Link, Profile, Servo
@@ -36,8 +38,9 @@ def make_profile(
         )
         for k in range(n)
     )
-    joints = tuple(Joint(name=f"j{j + 1}", axis=a, servo=SERVO, channel=j) for j, a in enumerate(axes))
-    return Profile(name=name, description="test body", links=links, joints=joints, controller=CONTROLLER)
+    joints = tuple(Joint(name=f"j{j + 1}", axis=a, servo=SERVO) for j, a in enumerate(axes))
+    controller = replace(CONTROLLER, channels=tuple(range(len(axes))))
+    return Profile(name=name, description="test body", links=links, joints=joints, controller=controller)
 
 
 def sim16(size: tuple[float, float, float] | None = (0.1, 0.033, 0.055), mass: float = 0.1) -> Profile:

@@ -32,10 +32,11 @@ def chain(
     n = len(axes) + 1
     links = tuple(Link(f"l{k}", length, mass, size, (1e-5, 1e-5, 1e-5)) for k in range(n))
     joints = tuple(
-        Joint(f"j{k}", a, servo(**(servo_kw or {})), k, **((joint_kw or [{}] * len(axes))[k]))  # type: ignore[arg-type]
+        Joint(f"j{k}", a, servo(**(servo_kw or {})), **((joint_kw or [{}] * len(axes))[k]))  # type: ignore[arg-type]
         for k, a in enumerate(axes)
     )
-    return Profile("test-chain", "hand-made", links, joints, Controller(protocol, baud, 30.0))
+    return Profile("test-chain", "hand-made", links, joints,
+                   Controller(protocol, baud, 30.0, channels=tuple(range(len(axes)))))
 
 
 def traj(angles: np.ndarray, rate: float, profile: Profile, meta: dict | None = None) -> Trajectory:

@@ -18,9 +18,10 @@ DEG = math.pi / 180
 def profile(servos: list[Servo], offsets=None, signs=None, options=None, channels=None) -> Profile:
     n = len(servos)
     links = tuple(Link(f"l{k}", 0.07, 0.1, (0.07, 0.03, 0.03), (1e-5, 1e-5, 1e-5)) for k in range(n + 1))
-    joints = tuple(Joint(f"j{k + 1}", "pitch", s, (channels or list(range(n)))[k], (offsets or [0.0] * n)[k],
-                         (signs or [1] * n)[k]) for k, s in enumerate(servos))
-    return Profile("cal-test", "", links, joints, Controller("mini-ssc", 9600, 30.0, options=options or {}))
+    joints = tuple(Joint(f"j{k + 1}", "pitch", s, (offsets or [0.0] * n)[k], (signs or [1] * n)[k])
+                   for k, s in enumerate(servos))
+    return Profile("cal-test", "", links, joints, Controller("mini-ssc", 9600, 30.0, options=options or {},
+                                                             channels=tuple(channels or range(n))))
 
 
 def rc(lo=-90 * DEG, hi=90 * DEG, pulse=(500.0, 2500.0)) -> Servo:

@@ -260,8 +260,9 @@ def _body(n: int, rng: np.random.Generator | None = None, cubes: bool = False) -
             size = (length * float(rng.uniform(0.8, 1.0)), float(rng.uniform(0.02, 0.05)),
                     float(rng.uniform(0.02, 0.06)))
         links.append(Link(f"l{k}", length, 0.1, size, (1e-5, 1e-5, 1e-5)))
-    joints = tuple(Joint(f"j{k}", "pitch" if k % 2 == 0 else "yaw", servo(), k) for k in range(n - 1))
-    return Profile("test-body", "hand-made", tuple(links), joints, Controller("no-such-protocol", 9600, 30.0))
+    joints = tuple(Joint(f"j{k}", "pitch" if k % 2 == 0 else "yaw", servo()) for k in range(n - 1))
+    return Profile("test-body", "hand-made", tuple(links), joints,
+                   Controller("no-such-protocol", 9600, 30.0, channels=tuple(range(n - 1))))
 
 
 def _random_case(seed: int, cubes: bool = False):

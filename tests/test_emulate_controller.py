@@ -163,7 +163,7 @@ def test_dynamixel2_error_fault_in_status(snake) -> None:
     vc = VirtualController("dynamixel2", snake, faults=(Fault.parse("error-after 1"),))
     ping = H("FF FF FD 00 01 03 00 01 19 4E")
     assert host_dxl.parse_status2(vc.receive(ping, 0.0)).error == 0
-    goals = host_dxl.sync_write_goal_position2([(j.channel, 2048) for j in snake.joints])
+    goals = host_dxl.sync_write_goal_position2([(ch, 2048) for ch in snake.controller.channels])
     vc.receive(goals, 0.1)
     assert host_dxl.parse_status2(vc.receive(ping, 0.2)).error & 0x80  # hardware alert
 

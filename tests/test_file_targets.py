@@ -65,3 +65,20 @@ def test_write_atomic_leaves_no_temporary_and_normal_mode(tmp_path):
     assert target.read_bytes() == b"abc"
     assert (target.stat().st_mode & 0o777) == (0o666 & ~umask)
     assert [p.name for p in tmp_path.iterdir()] == ["out.bin"]
+
+
+def test_the_check_summary_is_an_argument_of_the_json_target_only():
+    from gaitc.check import run_checks
+
+    traj, profile = compile_gait("sidewinding")
+    summary = run_checks(traj, profile, None).summary()
+    meta = dict(traj.meta)
+    json_target, csv_target = get_target("json"), get_target("csv")
+    def written(target, check=None):
+        data = target.output(traj, profile, check)
+        return data if isinstance(data, bytes) else b"".join(data)
+
+    assert json.loads(written(json_target, summary))["check"] == json.loads(json.dumps(summary))
+    assert json.loads(written(json_target))["check"] == {"ok": None, "note": "not checked"}
+    assert written(csv_target, summary) == csv_target.render(traj, profile)
+    assert traj.meta == meta  # the trajectory carries no check summary

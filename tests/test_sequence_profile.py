@@ -102,6 +102,8 @@ def _perturbed(value):
         return value * 0.97 if value else 0.01
     if isinstance(value, tuple) and value and isinstance(value[0], float):
         return tuple(v * 0.97 if v else 0.01 for v in value)
+    if isinstance(value, tuple) and value and isinstance(value[0], int):
+        return tuple(v + 1 for v in value)
     return None
 
 
@@ -161,9 +163,9 @@ def test_every_numeric_field_of_the_robot_survives_the_round_trip_and_moves_the_
         seen.add(f"ticks.{path}")
     wanted = {f.name for f in fields(Servo)} | {f.name for f in fields(Link) if f.name != "name"} | \
              {f"ticks.{f.name}" for f in fields(Ticks)} | {"offset", "sign", "home"} | \
-             {f.name for f in fields(Controller) if f.name in ("baud", "rate", "device", "crc")}
+             {f.name for f in fields(Controller) if f.name in ("baud", "rate", "device", "crc", "channels")}
     assert wanted <= seen | {"ticks"}, wanted - seen
-    assert {f.name for f in fields(Joint)} == {"name", "axis", "servo", "channel", "offset", "sign", "home"}
+    assert {f.name for f in fields(Joint)} == {"name", "axis", "servo", "offset", "sign", "home"}
 
 
 def test_the_hash_is_the_robot_not_the_file(tmp_path):
@@ -437,3 +439,13 @@ def test_reading_back_gives_the_compiled_trajectory(tmp_path):
     assert loaded.trajectory.provenance == traj.provenance
     _same(loaded.profile, profile)
     assert loaded.mismatch is None and loaded.notes == ()
+
+
+def test_the_channels_are_the_controllers_field_and_no_option(tmp_path):
+    text = SPATIAL.read_text().replace("channels: [0, 1, 2, 3, 4, 5, 6, 7]", "channels: [7, 3, 5, 1, 0, 2, 4, 6]")
+    profile = load_profile(write(tmp_path, "wired.yaml", text))
+    assert profile.controller.channels == (7, 3, 5, 1, 0, 2, 4, 6)
+    assert profile.controller.options == {}
+    assert profile_document(profile)["controller"]["channels"] == [7, 3, 5, 1, 0, 2, 4, 6]
+    with pytest.raises(ValueError, match="7 controller channels for 8 joints"):
+        replace(profile, controller=replace(profile.controller, channels=(0, 1, 2, 3, 4, 5, 6)))

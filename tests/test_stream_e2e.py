@@ -284,7 +284,7 @@ def test_stream_to_emulator_record_equals_sequence(tmp_path: Path, protocol: str
     summary = emu.stop()
     assert out["skipped"] == [] and out["late_frames"] == 0 and out["frames_sent"] == out["frames_planned"]
     assert_within_range(summary)
-    channels = [j.channel for j in profile.joints]
+    channels = list(profile.controller.channels)
     check_record(per_channel(emu.rows(), channels), out, angles, profile, unit, rate)
     if protocol.startswith("dynamixel"):
         ids = [str(c) for c in channels]
@@ -313,7 +313,7 @@ def test_stream_end_to_end_on_the_real_clock(tmp_path: Path) -> None:
     assert out["frames_sent"] + out["skipped_frames"] == out["frames_planned"]
     assert 0 <= out["late_frames"] <= out["frames_sent"]
     assert_within_range(summary)
-    check_record(per_channel(emu.rows(), [j.channel for j in profile.joints]), out, angles, profile, "qus", 200)
+    check_record(per_channel(emu.rows(), list(profile.controller.channels)), out, angles, profile, "qus", 200)
     no_temp_files(tmp_path)
 
 
@@ -403,7 +403,7 @@ def test_ctrl_c_mid_stream_sends_the_stop_state(tmp_path: Path, end: str) -> Non
     state, stop_frames, sent = found.group(1), int(found.group(2)), int(found.group(3))
     assert state == ("holding the last pose" if end == "hold" else "going home")
     assert_within_range(summary)
-    got = per_channel(emu.rows(), [j.channel for j in profile.joints])
+    got = per_channel(emu.rows(), list(profile.controller.channels))
     assert 5 <= sent < 1000 and len(got) == sent + stop_frames  # every frame arrived, whole
     unit_home = expected_units(np.array([[j.home for j in profile.joints]]), profile, "qus")[0]
     if end == "hold":

@@ -272,7 +272,7 @@ def test_signals_mid_stream_stop_like_ctrl_c(tmp_path: Path, name: str) -> None:
     sent = int(found.group(1))
     assert "frames sent" in out and "interrupted" in out  # the summary table came too
     assert_within_range(emu.controller.summary())
-    got = per_channel(emu.rows(), [j.channel for j in profile.joints])
+    got = per_channel(emu.rows(), list(profile.controller.channels))
     assert 5 <= sent < int(found.group(2)) and len(got) == sent + 1  # every frame whole, then the stop state
     np.testing.assert_array_equal(got[-1], got[sent - 1])  # the record ends holding the last pose
 

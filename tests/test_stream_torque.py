@@ -269,8 +269,8 @@ def test_rc_stream_ends_with_pulses_off(tmp_path: Path, protocol: str) -> None:
     summary = emu.stop()
     assert out["outcome"] == "completed" and not out["skipped"]
     assert_within_range(summary)  # the zeros are "off", never a target out of range
-    assert summary["outputs_off"] == [j.channel for j in profile.joints]
-    got = per_channel(emu.rows(), [j.channel for j in profile.joints])
+    assert summary["outputs_off"] == list(profile.controller.channels)
+    got = per_channel(emu.rows(), list(profile.controller.channels))
     assert len(got) == out["frames_sent"]  # no zero was recorded as a target
     unit = "qus" if protocol == "maestro" else "us"
     first = out["approach_frames"]

@@ -18,7 +18,7 @@ from gaitc.model import Controller, Servo, Ticks
 from gaitc.protocols import dynamixel as dxl
 from gaitc.targets import TARGETS, get_target
 from gaitc.targets.budget import line_budget, max_frame_rate
-from tests.helpers import REFERENCE
+from tests.helpers import REFERENCE, with_controller
 from tests.test_targets_roundtrip import DEG, PROFILES, gait_wave, make_profile, make_traj
 
 WIRE = ["maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a"]
@@ -206,9 +206,13 @@ def test_out_of_range_angles_are_never_encoded(target):
         get_target(target).render(make_traj(p, angles), p)
 
 
+def with_channels(p, channels):
+    return with_controller(p, channels=tuple(channels))
+
+
 def test_channel_checks():
     p = PROFILES["rc8"]
-    dup = replace(p, joints=(p.joints[0], replace(p.joints[1], channel=0), *p.joints[2:]))
+    dup = with_channels(p, (0, 0, *p.controller.channels[2:]))
     with pytest.raises(InputError, match="share channel 0"):
         get_target("maestro").encode_frame(np.full(8, 6000), dup)
     micro = replace(p, controller=replace(p.controller, model="micro6"))
@@ -216,7 +220,7 @@ def test_channel_checks():
         get_target("maestro").bytes_per_frame(micro)
     with pytest.raises(InputError, match="unknown Maestro model 'mini8'"):
         get_target("pololu").bytes_per_frame(replace(p, controller=replace(p.controller, model="mini8")))
-    far = replace(p, joints=(*p.joints[:-1], replace(p.joints[-1], channel=32)))
+    far = with_channels(p, (*p.controller.channels[:-1], 32))
     with pytest.raises(InputError, match=r"ssc32.*0-31"):
         get_target("ssc32").encode_frame(np.full(8, 1500), far)
     with pytest.raises(ValueError, match="8 values"):

@@ -60,7 +60,7 @@ def test_protocol2_sync_write_matches_the_sdk(pty_port, gait):
     p = PROFILES["dxl-x"]
     target = get_target("dynamixel2")
     units = target.to_units(gait(p, 25), p)
-    ids = [j.channel for j in p.joints]
+    ids = list(p.controller.channels)
     for row in units:
         ours = target.encode_frame(row, p)
         theirs = sdk_sync_write(port, 2.0, 116, 4, list(zip(ids, row.tolist(), strict=True)), master)
@@ -79,7 +79,7 @@ def test_protocol1_sync_write_matches_the_sdk(pty_port, gait):
     p = PROFILES["ax12"]
     target = get_target("dynamixel1")
     units = target.to_units(gait(p, 25), p)
-    ids = [j.channel for j in p.joints]
+    ids = list(p.controller.channels)
     for row in units:
         ours = target.encode_frame(row, p)
         assert ours == sdk_sync_write(port, 1.0, 30, 2, list(zip(ids, row.tolist(), strict=True)), master)

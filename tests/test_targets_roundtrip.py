@@ -31,11 +31,10 @@ def make_profile(name: str, servo: Servo, channels: list[int], controller: Contr
     n = len(channels)
     links = tuple(Link(f"l{k}", 0.07, 0.1, (0.07, 0.03, 0.03), (1e-5, 1e-5, 1e-5)) for k in range(n + 1))
     joints = tuple(
-        Joint(f"j{k + 1}", "pitch" if k % 2 == 0 else "yaw", servo, ch,
-              (offsets or [0.0] * n)[k], (signs or [1] * n)[k])
-        for k, ch in enumerate(channels)
+        Joint(f"j{k + 1}", "pitch" if k % 2 == 0 else "yaw", servo, (offsets or [0.0] * n)[k], (signs or [1] * n)[k])
+        for k in range(n)
     )
-    return Profile(name, "round-trip test robot", links, joints, controller)
+    return Profile(name, "round-trip test robot", links, joints, replace(controller, channels=tuple(channels)))
 
 
 def rc(lo: float, hi: float, pulse: tuple[float, float]) -> Servo:
@@ -196,7 +195,7 @@ def test_reference_checksums_agree_with_the_manuals():
 
 
 def frames_by_channel(profile: Profile, updates: list[dict[int, int]]) -> np.ndarray:
-    chans = [j.channel for j in profile.joints]
+    chans = list(profile.controller.channels)
     return np.array([[frame[c] for c in chans] for frame in updates])
 
 
@@ -372,16 +371,17 @@ def decode_maestro_script(data: bytes, p: Profile, traj: Trajectory) -> np.ndarr
     timeline, speeds, _ = run_maestro_script(data.decode("ascii"))
     stamps = [int(math.floor(1000 * (t - traj.time[0]) + 0.5)) for t in traj.time]
     assert sorted(timeline) == stamps, "frames are not at their (drift-free) times"
-    for j in p.joints:  # each speed limit covers the servo's max_speed: ceil(rad/s * qus/rad * 10 ms)
+    for j, ch in zip(p.joints, p.controller.channels, strict=True):  # each speed limit covers max_speed:
+        # ceil(rad/s * qus/rad * 10 ms)
         qus_per_rad = 4 * (j.servo.pulse[1] - j.servo.pulse[0]) / (j.servo.range[1] - j.servo.range[0])
-        assert speeds[j.channel] == math.ceil(j.servo.max_speed * qus_per_rad / 100 - 1e-9)
+        assert speeds[ch] == math.ceil(j.servo.max_speed * qus_per_rad / 100 - 1e-9)
     return frames_by_channel(p, [timeline[s] for s in stamps])
 
 
 def decode_arduino(data: bytes, p: Profile, traj: Trajectory) -> np.ndarray:
     text = data.decode("ascii")
     pins = [int(v) for v in re.search(r"gaitc_pins\[GAITC_JOINTS\] = \{([^}]*)\}", text).group(1).split(",")]
-    assert pins == [j.channel for j in p.joints]
+    assert pins == list(p.controller.channels)
     assert int(re.search(r"#define GAITC_PERIOD_US (\d+)UL", text).group(1)) == round(1e6 / traj.rate)
     table = re.search(r"gaitc_frames\[GAITC_FRAMES\]\[GAITC_JOINTS\] PROGMEM = \{(.*?)\};", text, re.S).group(1)
     rows = re.findall(r"\{([^}]*)\}", table)
@@ -462,6 +462,6 @@ def test_maestro_script_goes_home_at_the_end_when_the_profile_says_so():
     timeline, _, seen = run_maestro_script(get_target("maestro-script").render(traj, p).decode())
     last = timeline[max(timeline)]
     # home is joint angle 0: servo angle = offset; 1500 us + offset * 1000 us / 90 deg, in qus
-    for j in p.joints:
-        assert last[j.channel] == math.floor(4 * (1500 + j.offset / DEG * 1000 / 90) + 0.5)
+    for j, ch in zip(p.joints, p.controller.channels, strict=True):
+        assert last[ch] == math.floor(4 * (1500 + j.offset / DEG * 1000 / 90) + 0.5)
     assert seen.count("get_moving_state") >= 2

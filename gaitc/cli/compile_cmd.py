@@ -70,9 +70,8 @@ def command(gait: str, profile: str | None, target: str | None, output: str | No
         from gaitc.calibration import clamp_to_range
 
         traj = clamp_to_range(traj, prof)
-    traj.meta["check"] = report.summary()
     # a streamed target's text goes to the file block by block, never whole in memory
-    data = tgt.stream(traj, prof) if tgt.stream is not None else tgt.render(traj, prof)
+    data = tgt.output(traj, prof, report.summary())
     if output:
         size = write_atomic(output, data)
         click.echo(f"wrote {output}: {tgt.name}, {traj.samples} samples x {len(traj.joints)} joints at "

@@ -97,7 +97,7 @@ def unit_limits(protocol: str, profile: Profile) -> dict[int, Limits]:
     """Channel -> the range of values the profile allows, in ``protocol``'s unit."""
     out: dict[int, Limits] = {}
     unit = UNITS[protocol]
-    for joint in profile.joints:
+    for joint, channel in zip(profile.joints, profile.controller.channels, strict=True):
         servo = joint.servo
         lo_a, hi_a = min(servo.range), max(servo.range)
         if unit in ("qus", "us"):
@@ -116,7 +116,7 @@ def unit_limits(protocol: str, profile: Profile) -> dict[int, Limits]:
             a = t.centre + lo_a * t.per_turn / (2 * math.pi)
             b = t.centre + hi_a * t.per_turn / (2 * math.pi)
             lo, hi = max(min(a, b), t.min), min(max(a, b), t.max)
-        out[joint.channel] = Limits(lo, hi, joint.name)
+        out[channel] = Limits(lo, hi, joint.name)
     return out
 
 
@@ -177,7 +177,7 @@ class VirtualController:
         self.profile = profile
         self.unit = UNITS[protocol]
         self.limits = unit_limits(protocol, profile) if profile is not None else {}
-        self.channels = [j.channel for j in profile.joints] if profile is not None else []
+        self.channels = list(profile.controller.channels) if profile is not None else []
         ctrl = profile.controller if profile is not None else None
         self.model = model or (ctrl.model if ctrl and ctrl.model else None)
         self.crc = crc if crc is not None else bool(ctrl.crc) if ctrl else False

@@ -97,7 +97,7 @@ def torque_packets(profile: Profile, on: bool) -> list[bytes]:
     from gaitc.protocols import lx16a, maestro, ssc32
 
     ctrl = profile.controller
-    ids = [j.channel for j in profile.joints]
+    ids = list(profile.controller.channels)
     if ctrl.protocol == "dynamixel2":
         return [dxl.torque_enable2(i, on) for i in ids]
     if ctrl.protocol == "dynamixel1":

@@ -216,11 +216,11 @@ def read_start_pose(transport: object, profile: Profile) -> np.ndarray | None:
 
     protocol = profile.controller.protocol
     ticks = []
-    for joint in profile.joints:
+    for channel in profile.controller.channels:
         if protocol == "dynamixel2":
-            status = bus_exchange(transport, dxl.read2(joint.channel, dxl.X_PRESENT_POSITION, 4), protocol)
+            status = bus_exchange(transport, dxl.read2(channel, dxl.X_PRESENT_POSITION, 4), protocol)
         else:
-            status = bus_exchange(transport, dxl.read1(joint.channel, dxl.AX_PRESENT_POSITION, 2), protocol)
+            status = bus_exchange(transport, dxl.read1(channel, dxl.AX_PRESENT_POSITION, 2), protocol)
         if status is None or status.error or len(status.params) not in (2, 4):
             return None
         ticks.append(status.value(signed=protocol == "dynamixel2"))

@@ -122,7 +122,7 @@ class Verifier:
             return maestro.get_errors(device=ctrl.device if self.protocol == "pololu" else None, crc=ctrl.crc)
         from gaitc.protocols import dynamixel as dxl
 
-        ids = [j.channel for j in self.profile.joints]
+        ids = list(self.profile.controller.channels)
         ident = ids[self._ids_turn % len(ids)]
         self._ids_turn += 1
         self._asked = ident

@@ -11,9 +11,9 @@ stream of all frames.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from gaitc.registry import Registry
 
@@ -39,6 +39,8 @@ class Target:
     encode_frame: wire only: (units row (J,) ints in ``unit``, profile) -> bytes of one frame
     bytes_per_frame: wire only: (profile) -> bytes one frame of all joints takes on the line
     to_units:    wire only: (angles (T, J) rad, profile) -> (T, J) ints in ``unit``
+    stream_checked: a target that records the check (json): (trajectory, profile, the check's summary
+                 or None for not checked) -> its chunks (``output`` passes the summary)
     """
 
     name: str
@@ -51,6 +53,17 @@ class Target:
     bytes_per_frame: Callable[[Profile], int] | None = None
     to_units: Callable[[np.ndarray, Profile], np.ndarray] | None = None
     stream: Callable[[Trajectory, Profile], Iterator[bytes]] | None = None
+    stream_checked: Callable[[Trajectory, Profile, Mapping[str, Any] | None], Iterator[bytes]] | None = None
+
+    def output(self, traj: Trajectory, profile: Profile,
+               check: Mapping[str, Any] | None = None) -> bytes | Iterator[bytes]:
+        """What the target writes: its chunks where it streams, else the whole bytes. ``check``
+        (``Report.summary()``, None: not checked) goes into the targets that record it."""
+        if self.stream_checked is not None:
+            return self.stream_checked(traj, profile, check)
+        if self.stream is not None:
+            return self.stream(traj, profile)
+        return self.render(traj, profile)
 
 
 #: built-in target name -> the module that registers it (imported only when that name is used)

@@ -35,8 +35,7 @@ def for_target(name: str) -> Iterator[None]:
 def channels(profile: Profile, target: str, lo: int, hi: int, what: str = "channel") -> list[int]:
     """The joints' channels (bus IDs), head first, checked to be in ``lo..hi`` and distinct."""
     found: dict[int, str] = {}
-    for joint in profile.joints:
-        ch = joint.channel
+    for joint, ch in zip(profile.joints, profile.controller.channels, strict=True):
         where = Location(profile.source or profile.name, key="controller.channels")
         if not isinstance(ch, (int, np.integer)) or not lo <= ch <= hi:
             raise InputError(f"joint {joint.name!r} is on {what} {ch!r}; target {target!r} takes "
@@ -44,7 +43,7 @@ def channels(profile: Profile, target: str, lo: int, hi: int, what: str = "chann
         if ch in found:
             raise InputError(f"joints {found[ch]!r} and {joint.name!r} share {what} {ch}", where)
         found[int(ch)] = joint.name
-    return [int(j.channel) for j in profile.joints]
+    return [int(c) for c in profile.controller.channels]
 
 
 def check_row(units_row: np.ndarray, profile: Profile) -> list[int]:

@@ -87,7 +87,7 @@ def arduino_pins(profile: Profile) -> list[int]:
     """The pin of each joint: ``controller.options.pins`` if given, else the joints' channels."""
     where = Location(profile.source or profile.name, key="controller.options.pins")
     raw = profile.controller.options.get("pins")
-    pins = [j.channel for j in profile.joints] if raw is None else raw
+    pins = list(profile.controller.channels) if raw is None else raw
     if (not isinstance(pins, (list, tuple)) or len(pins) != len(profile.joints)
             or any(isinstance(p, bool) or not isinstance(p, int) or not 0 <= p <= 255 for p in pins)
             or len(set(pins)) != len(pins)):

@@ -16,7 +16,8 @@ The text is ``json.dumps(document, separators=(",", ":"))`` and a newline, byte 
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -28,8 +29,12 @@ FORMAT = "gaitc-trajectory/1"
 BLOCK_VALUES = 32_768  # floats formatted at a time (the formatter's arrays stay in the CPU's cache)
 
 
-def document(traj: Trajectory, profile: Profile) -> dict:
-    """The JSON document, with ``time`` and ``angles`` as the trajectory's arrays (not lists)."""
+NOT_CHECKED = {"ok": None, "note": "not checked"}
+
+
+def document(traj: Trajectory, profile: Profile, check: Mapping[str, Any] | None = None) -> dict:
+    """The JSON document, with ``time`` and ``angles`` as the trajectory's arrays (not lists);
+    ``check`` is the check's summary (None: not checked)."""
     from gaitc.profile_io import profile_document, profile_hash
 
     p = traj.provenance
@@ -45,7 +50,7 @@ def document(traj: Trajectory, profile: Profile) -> dict:
         "time": traj.time,
         "joints": [{"name": j.name, "axis": j.axis} for j in traj.joints],
         "angles": traj.angles,
-        "check": traj.meta.get("check", {"ok": None, "note": "not checked"}),
+        "check": dict(check) if check is not None else NOT_CHECKED,
     }
     if "environment" in traj.meta:
         doc["environment"] = traj.meta["environment"]
@@ -74,9 +79,9 @@ def table_text(table: np.ndarray, nested: bool) -> Iterator[bytes]:
         yield rows_text(block, "repr", inner, row_end, (b"]]" if nested else b"]") if last else row_end)
 
 
-def stream(traj: Trajectory, profile: Profile) -> Iterator[bytes]:
+def stream(traj: Trajectory, profile: Profile, check: Mapping[str, Any] | None = None) -> Iterator[bytes]:
     """The whole trajectory as JSON (floats written exactly, round-trip safe), in chunks."""
-    doc = document(traj, profile)
+    doc = document(traj, profile, check)
     yield b"{"
     for i, (key, value) in enumerate(doc.items()):
         head = (b"," if i else b"") + json.dumps(key).encode() + b":"
@@ -88,11 +93,11 @@ def stream(traj: Trajectory, profile: Profile) -> Iterator[bytes]:
     yield b"}\n"
 
 
-def render(traj: Trajectory, profile: Profile) -> bytes:
+def render(traj: Trajectory, profile: Profile, check: Mapping[str, Any] | None = None) -> bytes:
     """The whole trajectory as JSON (floats written exactly, round-trip safe)."""
-    return b"".join(stream(traj, profile))
+    return b"".join(stream(traj, profile, check))
 
 
 TARGET = register(Target(name="json", kind="file", suffix=".json", unit="rad",
                          description="The compiled sequence as JSON (gaitc-trajectory/1)", render=render,
-                         stream=stream))
+                         stream=stream, stream_checked=stream))

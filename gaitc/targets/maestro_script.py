@@ -146,7 +146,7 @@ def _header(traj: Trajectory, profile: Profile, size: int, micro: bool, mini: bo
     p = traj.provenance
     lo = min(j.servo.pulse[0] for j in profile.joints)  # type: ignore[index]
     hi = max(j.servo.pulse[1] for j in profile.joints)  # type: ignore[index]
-    pairs = ", ".join(f"{j.name}->{j.channel}" for j in profile.joints)
+    pairs = ", ".join(f"{j.name}->{c}" for j, c in zip(profile.joints, profile.controller.channels, strict=True))
     rows = [
         f"gaitc maestro-script: gait {p.gait} ({p.gait_hash[:12]}) on profile {p.profile} ({p.profile_hash[:12]})",
         f"{traj.samples} frames at {traj.rate:g} Hz, {traj.duration:.3f} s; plays once, then "
