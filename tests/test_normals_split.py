@@ -186,3 +186,15 @@ def test_the_batched_bound_constrained_method_finds_each_problems_optimum():
         assert np.allclose(x[r, :m], brute_nnls(Q[r, :m, :m], q[r, :m]), atol=1e-9)
         assert (x[r, m:] == 0).all()
 
+
+
+@pytest.mark.parametrize("L", [40, 150])
+def test_a_long_body_lying_on_many_points_keeps_the_servos_yield(L):
+    # a body lying nearly flat (bumps of a tenth of a millimetre) rests on most of its points at
+    # once; the earlier split solved sets of more than 24 points on the floor's springs alone
+    args = problem(L, 4, 0.0)
+    Z = args[1]
+    Z += np.random.default_rng(L).uniform(0.0, 1e-4, size=Z.shape)
+    split = split_planar(*args)
+    assert (split.normal > 0).sum(axis=0).min() > 24
+    assert_optimal(split, *args[:-2], args[-1])

@@ -35,16 +35,12 @@ When the required centre of pressure is outside every support's reach the body c
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from gaitc.dynamics.contact import FLOOR_SINK
-
-#: loaded sets of up to this many points are solved with the servos' yield (a dense system per
-#: instant); a body lying flat on more shares its load on the floor's springs alone, where each
-#: link is carried by its own springs and the yield between supports matters least
-DENSE_POINTS = 64
 
 
 @dataclass(frozen=True)
@@ -619,7 +615,6 @@ class _PlanarProblem:
     tau0: np.ndarray
     compliance: np.ndarray
     chain: Chain | None
-    rigid: np.ndarray
     _f0: np.ndarray | None
 
     def __init__(self, X, Z, owner, stiffness, load, moment, chain: Chain | None, links: int,
@@ -729,21 +724,21 @@ class _PlanarProblem:
     def solve(self, A: np.ndarray, cols: np.ndarray):
         """The equality-constrained split on the loaded sets A (P, R) at samples ``cols``.
 
-        Returns (N (P, R), lam (2, R), unbalanced moment (R,); ``rigid`` (R,) bool is set). Sets of
-        up to 10 points by a vectorised Cholesky, up to ``DENSE_POINTS`` by batched LAPACK; larger
-        ones (a long body lying flat) on the floor's springs alone (``rigid``: their gaps are then
-        judged without the sag)."""
+        Returns (N (P, R), lam (2, R), unbalanced moment (R,)). With the servos' yield, by the
+        chain's own structure in O(points) per set (``_solve_chain``); a rigid body on the springs
+        (no chain) is the diagonal case (``_solve_floor``)."""
         P, R = A.shape
         counts = A.sum(axis=0)
         Nf = np.zeros((P, R))
         lam = np.zeros((2, R))
         unb = np.zeros(R)
-        self.rigid = counts > DENSE_POINTS
-        # many sets: those of similar size together (a padded set costs the square of its size);
-        # a few: all by LAPACK (the loops' calls cost more than its flops)
-        small = ((0, 2), (3, 3), (4, 6), (7, 10)) if R > 512 else ((0, 10),) if R >= 64 else ()
-        groups = (*((lo, hi, self._solve_small) for lo, hi in small), (11 if small else 0, 24, self._solve_big),
-                  (25, DENSE_POINTS, self._solve_big), (DENSE_POINTS + 1, P, self._solve_floor))
+        if self.chain is None:
+            groups: tuple[tuple[int, int, Callable[..., tuple]], ...] = ((0, P, self._solve_floor),)
+        elif not self.sorted_owner:
+            groups = ((0, P, self._solve_big),)
+        else:  # many sets: those of similar size together (a padded point costs as much as a loaded one)
+            cuts = (0, 2, 4, 8, 16, 32, 64) if R > 512 else (0,)
+            groups = tuple((lo + (lo > 0), hi, self._solve_chain) for lo, hi in zip(cuts, (*cuts[1:], P), strict=True))
         bits = _col_bits(A)
         for lo, hi, how in groups:
             sel = np.flatnonzero((counts >= lo) & (counts <= hi))
@@ -756,45 +751,59 @@ class _PlanarProblem:
             c = cols[sel]
             at = idx * self.X.shape[1] + c  # flat (point, sample) indices: one gather each
             Xk = np.take(self.X, at) * valid
-            # (on the floor's springs alone the servos do not yield: the gaps are the rigid body's)
-            fk = np.take(self.Z if how == self._solve_floor else self.f0, at) * valid
+            fk = np.take(self.f0, at) * valid
             Nk, lk, ub = how(idx, valid, Xk, fk, self.owner[idx], self.load[c], self.moment[c], c)
             Nf.ravel()[(idx * R + sel)[valid]] = Nk[valid]
             lam[:, sel] = lk
             unb[sel] = ub
         return Nf, lam, unb
 
-    def _solve_small(self, idx, valid, Xk, fk, ok, e0, e1, cols):
+    def _solve_chain(self, idx, valid, Xk, fk, ok, e0, e1, cols):
+        """The loaded sets' system by its structure: for points a <= b in order along the body the
+        flexibility is ``u_a . M_b u_b`` (u = (X, 1); M_b the 2 x 2 suffix sums over the joints
+        beyond b's link), a semiseparable matrix plus the floor's diagonal. Its Cholesky factor is
+        semiseparable too, ``L_ab = p_a . g_b`` (p_a = M_a u_a), found with a 2 x 2 running sum
+        G = sum g g^T; forward and back substitution carry 2-vectors. O(K) per set, every
+        operation over the R sets at once."""
         K, R = idx.shape
-        H: list[list[np.ndarray]] = [[np.empty(0)] * K for _ in range(K)]
+        at = ok * self.S1.shape[1] + cols
+        S2, S1, S0 = self.S2[ok], np.take(self.S1, at), np.take(self.S0, at)
+        p0 = (S2 * Xk + S1) * valid  # p = M u (Xk is 0 on padding)
+        p1 = (S1 * Xk + S0) * valid
         E0 = valid.astype(float)
-        if self.chain is not None and self.sorted_owner:
-            # the loaded points are packed in order (owners ascending) and valid ones first: for
-            # a <= b the later joint is b's and the pair is valid when b is, so the suffix sums are
-            # gathered once per point
-            at = ok * self.S1.shape[1] + cols
-            S2, S1, S0 = self.S2[ok], np.take(self.S1, at), np.take(self.S0, at)
-        for a in range(K):
-            for b in range(a, K):
-                if self.chain is None:
-                    g = np.zeros(R)
-                elif self.sorted_owner:
-                    g = Xk[a] * Xk[b] * S2[b] + (Xk[a] + Xk[b]) * S1[b] + S0[b]
-                    g *= E0[b]
-                else:
-                    mab = np.maximum(ok[a], ok[b])
-                    g = Xk[a] * Xk[b] * self.S2[mab] + (Xk[a] + Xk[b]) * self.S1[mab, cols] + self.S0[mab, cols]
-                    g *= valid[a] & valid[b]
-                if a == b:
-                    g = g + np.where(valid[a], self.inv_k[idx[a]], 1.0)
-                H[a][b] = H[b][a] = g
+        diag = np.where(valid, self.inv_k[idx], 1.0) + Xk * p0 + p1
         two = _two(Xk, valid)
         E1 = Xk * two
-        Y = _cholesky_solve(H, np.stack([E0, E1, fk], axis=1))  # (K, 3, R)
-        return _schur(Y, E0, E1, Xk, valid, two, e0, e1)
+        rhs = np.stack([E0, E1, fk], axis=1)  # (K, 3, R)
+        G00, G01, G11 = np.zeros(R), np.zeros(R), np.zeros(R)
+        s0, s1 = np.zeros((3, R)), np.zeros((3, R))  # sum g y over the points before
+        lkk = np.empty((K, R))
+        g0, g1 = np.empty((K, R)), np.empty((K, R))
+        y = np.empty((K, 3, R))
+        for k in range(K):
+            a, b = p0[k], p1[k]
+            q0 = G00 * a + G01 * b
+            q1 = G01 * a + G11 * b
+            d = np.sqrt(np.maximum(diag[k] - a * q0 - b * q1, 1e-300))
+            lkk[k] = d
+            g0[k] = (Xk[k] - q0) / d
+            g1[k] = (E0[k] - q1) / d
+            G00 += g0[k] * g0[k]
+            G01 += g0[k] * g1[k]
+            G11 += g1[k] * g1[k]
+            y[k] = (rhs[k] - a * s0 - b * s1) / d
+            s0 += g0[k] * y[k]
+            s1 += g1[k] * y[k]
+        t0, t1 = np.zeros((3, R)), np.zeros((3, R))  # sum p x over the points after
+        for k in range(K - 1, -1, -1):
+            y[k] -= g0[k] * t0 + g1[k] * t1
+            y[k] /= lkk[k]
+            t0 += p0[k] * y[k]
+            t1 += p1[k] * y[k]
+        return _schur(y, E0, E1, Xk, valid, two, e0, e1)
 
     def _solve_big(self, idx, valid, Xk, fk, ok, e0, e1, cols):
-        """Larger loaded sets: the same system with batched LAPACK."""
+        """The same system with batched LAPACK, for points not in order along the body."""
         K, R = idx.shape
         if self.chain is not None:
             mab = np.maximum(ok[:, None, :], ok[None, :, :])
@@ -915,9 +924,10 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
 
     The loaded sets by a primal active-set method (``_step``), warm-started: from ``active``, else
-    from the split of every 8th instant. Instants still unsettled after ``iterations`` rounds
-    (none seen) are finished by ``_primal`` (fallback False: leave them as they are -- a warm
-    start needs no more).
+    from the split of every 8th instant. Instants still unsettled after ``iterations`` rounds,
+    and those it would cycle on (a set that cannot hold the moment, the body tipping, whose next
+    set is the one before), are finished by ``_primal`` (fallback False: leave them as they are --
+    a warm start needs no more).
     """
     Pn, T = X.shape
     if active is None and T >= 64:
@@ -947,6 +957,8 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     todo = np.flatnonzero(loaded)
     held = np.zeros((Pn, T))  # the primal method's forces: >= 0, balanced where they can be
     feasible = np.zeros(T, dtype=bool)  # ``held`` is set
+    last = np.zeros((Pn, T), dtype=bool)  # each instant's set the round before
+    stuck: list[np.ndarray] = []  # instants the search would cycle on
     for it in range(iterations):
         if todo.size == 0:
             break
@@ -960,17 +972,18 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         if prob.chain is not None:
             tc = prob.torque(Nc, at)
             gaps = prob.gaps(tc, at, lk)
-            if prob.rigid.any():  # a set solved on the floor's springs alone is judged without the sag
-                r = prob.rigid
-                gaps[:, r] = Zc[:, r] - lk[0, r] - lk[1, r] * Xc[:, r]
         else:
             tc = None
             gaps = Zc - lk[0] - lk[1] * Xc
         cc = cand if full else cand[:, cols]
-        drop, grow = _step(Ac, Nc, gaps, ub, cc, Xc, prob.load[cols], held, feasible, cols,
+        drop, grow, tip = _step(Ac, Nc, gaps, ub, cc, Xc, prob.load[cols], held, feasible, cols,
                            owner.size == 2 * links, it < 2)
         new = (Ac & ~drop) | grow
-        done = (new == Ac).all(axis=0)
+        # a set that cannot hold the moment, whose points in would bring back the set before
+        # (which some force left): the search would cycle; the fallback below finishes it
+        back = tip & (new == (last if full else last[:, cols])).all(axis=0)
+        last[:, at] = Ac
+        done = (new == Ac).all(axis=0) | back
         if full:  # every column: take the new arrays as they are
             N, lam, unb, A = Nc, lk, ub, new
             if tc is not None:
@@ -983,6 +996,8 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
                 tau[:, at] = tc
             A[:, at] = new
         todo = cols[~done]
+        stuck.append(cols[back])
+    todo = np.concatenate([todo, *stuck]) if stuck else todo
     unbalanced = np.zeros((T, 3))
     unbalanced[:, 1] = unb
     unbalanced[~loaded, 0] = -np.maximum(load[~loaded], 0.0)
@@ -1015,10 +1030,11 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
 
 def _step(A: np.ndarray, Nc: np.ndarray, gaps: np.ndarray, ub: np.ndarray, cand: np.ndarray, X: np.ndarray,
           load: np.ndarray, held: np.ndarray, feasible: np.ndarray, cols: np.ndarray,
-          pairs: bool, exchange: bool) -> tuple[np.ndarray, np.ndarray]:
+          pairs: bool, exchange: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One round of the loaded-set search at samples ``cols``: the points to drop and to add ((P, R)
-    each), from the forces ``Nc`` on the sets ``A``, the gaps and the unbalanced moment ``ub`` they
-    leave (all (P, R) or (R,); ``held``, ``feasible`` at every sample, updated in place); pairs:
+    each) and where the set cannot hold the moment ((R,)), from the forces ``Nc`` on the sets
+    ``A``, the gaps and the unbalanced moment ``ub`` they leave (all (P, R) or (R,); ``held``,
+    ``feasible`` at every sample, updated in place); pairs:
     the points are the links' corner pairs (else points in order along the body); exchange: a
     first round (every point whose force went negative out, the troughs' lowest in, at once: most
     instants settle in a round or two).
@@ -1079,4 +1095,4 @@ def _step(A: np.ndarray, Nc: np.ndarray, gaps: np.ndarray, ub: np.ndarray, cand:
         first = np.zeros_like(d)
         first[k, i] = True
         drop[:, s] = d & (first | ~down)  # the point that reaches 0 (and any already at 0)
-    return drop, grow
+    return drop, grow, tip
