@@ -206,7 +206,7 @@ def test_mini_ssc_says_it_keeps_holding(spatial) -> None:
     plan = _plan(profile, rate=30.0)
     line = Recorder()
     out = io.StringIO()
-    result = session.run_stream(plan, line, progress=Progress("lines", len(plan.frames), 30.0, "", stream=out),
+    result = session.run_stream(plan, line, progress=Progress(len(plan.frames), 30.0, stream=out),
                                 **fake_clock())
     assert result.outcome == "completed"
     assert line.writes == plan.frames  # nothing after the last frame

@@ -95,19 +95,30 @@ def run_checks(
              when it is a wire target, else the profile's controller protocol does
     engine:  where the joint torques come from: ``estimator`` (built in) or ``mujoco`` (the same
              trajectory simulated on the same body; the ``sim`` extra), see ``gaitc.check.engines``
-    progress: None or ``tick(done, total)``, called during an engine's long work (MuJoCo)
+    progress: None or ``tick(done, total)``, called as the checks go: after each of the limits, the
+             collisions and the line budget, and through the torques as the engine reports (MuJoCo)
     """
     from gaitc.kinematics import link_frames
 
     _validate(traj, profile, friction_model, window, purpose, engine)
     env, env_source = resolve_environment(traj, env)
+    tick = progress or (lambda done, total: None)
+    step = 1000  # one stage, in the ticks' unit; the torques are the fourth of four
     motion, findings = check_limits(traj, profile)
+    tick(step, 4 * step)
     frames = link_frames(profile, traj.angles)
     collisions, clearance = check_collisions(profile, frames.R, frames.p, traj.time)
     findings += collisions
+    tick(2 * step, 4 * step)
     findings += check_budget(profile, traj.rate, purpose, target)
+    tick(3 * step, 4 * step)
+
+    def engine_tick(done: int, total: int) -> None:
+        tick(3 * step + (step * done) // max(total, 1), 4 * step)
+
     torques, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine,
-                                      progress=progress)
+                                      progress=engine_tick)
+    tick(4 * step, 4 * step)
     findings += dynamic
     required = (np.full(traj.samples, np.nan) if torques.required_friction is None
                 else np.asarray(torques.required_friction, dtype=float))

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import sys
-
 import click
 
 from gaitc.cli.common import (
@@ -52,14 +50,12 @@ def command(ctx: click.Context, gait: str, profile: str | None, friction_model: 
     if tgt is not None:
         check_target(tgt, traj, prof)  # a profile the target cannot drive: before the long check
     env = gait_opts.environment(traj)  # --friction on the gait's slope, else the gait's floor
-    from gaitc.cli.simulate_cmd import progress_bar
+    from gaitc.cli.progress import ProgressBar
 
-    # a bar on a terminal while MuJoCo runs (the estimator takes a fraction of a second)
-    with progress_bar(enabled=engine != "estimator" and (sys.stdout.isatty() or (as_json and sys.stderr.isatty())),
-                   stderr=as_json) as tick:
+    with ProgressBar(f"check {traj.provenance.gait or 'sequence'}") as bar:
         report = run_checks(traj, prof, env, friction_model=friction_model, window=window,  # type: ignore[arg-type]
                             purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
-                            engine=engine, progress=tick)
+                            engine=engine, progress=bar.tick)
     if as_json:
         # where each setting came from (docs/check.md)
         sources = value_sources(ctx, gait, gait_opts.overrides(friction=False))

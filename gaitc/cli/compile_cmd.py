@@ -57,8 +57,12 @@ def command(gait: str, profile: str | None, target: str | None, output: str | No
     if output:
         check_output(output)  # before the check's work: a missing folder, an input as the output
     check_target(tgt, traj, prof)  # a profile the target cannot drive: before the long check
-    report = run_checks(traj, prof, gait_opts.environment(traj), friction_model=friction_model, window=window,
-                        purpose="wire" if tgt.kind == "wire" else "file", target=tgt.name)
+    from gaitc.cli.progress import ProgressBar
+
+    with ProgressBar(f"check {traj.provenance.gait or 'sequence'}") as bar:
+        report = run_checks(traj, prof, gait_opts.environment(traj), friction_model=friction_model,
+                            window=window, purpose="wire" if tgt.kind == "wire" else "file", target=tgt.name,
+                            progress=bar.tick)
     if not report.ok:
         render_findings(report)
         if not force:

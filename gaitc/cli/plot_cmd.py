@@ -102,15 +102,31 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
     size = _size(size_text)
     traj, prof = gait_opts.load(gait, profile, window=window)
     check_output(output)
+    from gaitc.cli.progress import ProgressBar
+
+    with ProgressBar(f"plot {traj.provenance.gait or 'sequence'}") as bar:
+        _plot(bar, traj, prof, output, what, at_text, snapshots, animate, fps, max_frames, gait_opts,
+              friction_model, window, size, dpi)
+
+
+def _plot(bar, traj, prof, output: str, what: tuple[str, ...], at_text: str | None, snapshots: int, animate: bool,
+          fps: float, max_frames: int, gait_opts: GaitOptions, friction_model: str, window: float,
+          size: tuple[float, float] | None, dpi: float | None) -> None:
+    """The plot's work in stages, each moving the bar on: the estimate, then the GIF's frames one by
+    one, or the figure and its file."""
+    from gaitc.errors import InputError
+
     est, sustained = _estimate(traj, prof, gait_opts, friction_model, window,
                                needed=animate or "torques" in what or "shape" in what)
+    bar.tick(1, 3)
     world = est.world if est is not None else None
     title = f"{traj.provenance.gait} on {prof.name}"
     if animate:
         from gaitc.plot.animate import animate as make_gif
 
         frames = make_gif(traj, prof, output, fps=fps, max_frames=max_frames, size=size,
-                          dpi=dpi or 80.0, title=title, world=world)
+                          dpi=dpi or 80.0, title=title, world=world,
+                          progress=lambda done, total: bar.tick(1 + done, 1 + total))
         click.echo(f"wrote {output}: {frames} frames")
         return
     if "torques" in what and est is None:
@@ -132,7 +148,9 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
     data = PlotData(traj, prof, None if est is None else np.asarray(est.torque), sustained, poses,
                     title + env_text, window)
     fig = make_figure(data, what, size)
+    bar.tick(2, 3)
     save_figure(fig, output, dpi or 100.0)
+    bar.tick(3, 3)
     w, h = fig.get_size_inches() * (dpi or 100.0)
     click.echo(f"wrote {output} ({', '.join(what)}; {round(w)}x{round(h)} px)")
 

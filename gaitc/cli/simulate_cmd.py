@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 
 import click
 
@@ -129,12 +128,13 @@ def command(gait: str, profile: str | None, gait_opts: GaitOptions, export: str 
 
 def _simulate(traj, prof, settings, bars, toward, export, export_only, limits, estimate, as_json,
               plot) -> None:
+    from gaitc.cli.progress import ProgressBar
     from gaitc.fileio import write_atomic
     from gaitc.sim import report
     from gaitc.sim.run import prepare, run
 
-    with progress_bar(enabled=sys.stdout.isatty() or (as_json and sys.stderr.isatty()), stderr=as_json) as tick:
-        prep = prepare(traj, prof, settings, bars=bars, toward=toward, progress=tick)
+    with ProgressBar("simulating") as bar:
+        prep = prepare(traj, prof, settings, bars=bars, toward=toward, progress=bar.tick)
         if export:
             write_atomic(export, prep.mjcf.encode())
         if export_only:
@@ -143,7 +143,7 @@ def _simulate(traj, prof, settings, bars, toward, export, export_only, limits, e
             click.echo(f"wrote {export}: MJCF model of {printable(prof.name)} ({len(prof.links)} links, "
                        f"{len(bars)} bars)", err=as_json)
             return
-        result = run(prep, window=limits[0], tracking_tolerance=limits[1], estimate=estimate, progress=tick)
+        result = run(prep, window=limits[0], tracking_tolerance=limits[1], estimate=estimate, progress=bar.tick)
     if plot:
         report.plot(result, plot)
     if as_json:
@@ -154,33 +154,3 @@ def _simulate(traj, prof, settings, bars, toward, export, export_only, limits, e
             print(f"wrote the MJCF model to {export}")
         if plot:
             print(f"wrote the figure to {plot}")
-
-
-class progress_bar:
-    """A rich progress bar on a terminal (nothing otherwise); yields a ``tick(done, total)``."""
-
-    def __init__(self, enabled: bool, stderr: bool) -> None:
-        self.enabled = enabled
-        self.stderr = stderr
-        self.bar = None
-        self.task = None
-
-    def __enter__(self):
-        if not self.enabled:
-            return None
-        from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-        self.bar = Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                            TimeRemainingColumn(), console=Console(stderr=self.stderr), transient=True)
-        self.bar.__enter__()
-        self.task = self.bar.add_task("simulate", total=1)
-
-        def tick(done: int, total: int) -> None:
-            self.bar.update(self.task, completed=done, total=max(total, 1))
-
-        return tick
-
-    def __exit__(self, *exc) -> None:
-        if self.bar is not None:
-            self.bar.__exit__(*exc)

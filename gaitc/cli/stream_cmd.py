@@ -90,7 +90,6 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
     from gaitc.cli.output import warn
     from gaitc.errors import ExitCode, InputError
     from gaitc.stream import session
-    from gaitc.stream.progress import Progress
     from gaitc.stream.transport import NullTransport, check_baud, check_write_timeout, open_port
 
     if not dry_run and not port:
@@ -128,7 +127,9 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
     from gaitc.cli.output import printable
 
     description = f"{printable(traj.provenance.gait or 'sequence')} -> {where}"
-    progress = Progress(Progress.choose(as_json), len(plan.frames), plan.rate, description)
+    from gaitc.cli.progress import StreamBar
+
+    progress = StreamBar(len(plan.frames), plan.rate, description)
     try:
         result = session.run_stream(plan, transport, verify=verify, progress=progress, stop=interrupts,
                                     dry_run=dry_run)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import sys
-
 import click
 
 from gaitc.cli.common import GaitOptions, estimator_options, gait_options, profile_option
@@ -129,33 +127,6 @@ def csv_text(axes, rows, prof) -> str:
     return buf.getvalue()
 
 
-class _Progress:
-    """A rich progress bar on stderr while stdout is a terminal; nothing otherwise."""
-
-    def __init__(self, total: int, label: str) -> None:
-        self.bar = None
-        if sys.stdout.isatty() and sys.stderr.isatty():
-            from rich.console import Console
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
-            self.bar = Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
-                                TimeRemainingColumn(), console=Console(stderr=True), transient=True)
-            self.task = self.bar.add_task(label, total=total)
-
-    def __enter__(self) -> _Progress:
-        if self.bar is not None:
-            self.bar.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self.bar is not None:
-            self.bar.stop()
-
-    def advance(self, n: int) -> None:
-        if self.bar is not None:
-            self.bar.advance(self.task, n)
-
-
 @click.command(name="sweep")
 @click.argument("gait", metavar="GAIT", shell_complete=gaits)
 @click.option("--vary", "varies", multiple=True, required=True, metavar="KEY=START:STOP:STEP",
@@ -225,7 +196,9 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         from dataclasses import replace
 
         setup = replace(setup, series=tuple(joints))
-    with _Progress(count, f"sweep {Path(setup.gait).stem}") as bar:
+    from gaitc.cli.progress import ProgressBar
+
+    with ProgressBar(f"sweep {Path(setup.gait).stem}", count) as bar:
         rows = run_sweep(setup, axes, jobs=jobs, progress=bar.advance, scheduler=scheduler)
     bad = [r for r in rows if r.error is not None]
     if bad:

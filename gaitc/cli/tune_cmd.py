@@ -53,7 +53,8 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
 
     from gaitc.analysis.grid import canonical_key, parse_interval
     from gaitc.analysis.tune import tune
-    from gaitc.cli.sweep_cmd import _Progress, setup_for
+    from gaitc.cli.progress import ProgressBar
+    from gaitc.cli.sweep_cmd import setup_for
     from gaitc.errors import ExitCode, InputError, Location
     from gaitc.units import parse_quantity
 
@@ -73,7 +74,7 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
         check_output(output)
     if key in setup.base:
         raise InputError(f"--adjust {key_text} is also fixed by --set/--friction; drop one of them")
-    with _Progress(points, f"tune {key_text}") as bar:
+    with ProgressBar(f"tune {key_text}", points) as bar:
         result = tune(setup, key, key_text, dimension, (lo, hi), goal=goal, points=points, tolerance=tol,
                       jobs=jobs, progress=bar.advance)
     written = None

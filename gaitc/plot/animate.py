@@ -12,6 +12,7 @@ written by Pillow, atomically.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -61,13 +62,14 @@ def _grid_lines(lo: float, hi: float, offset: float, step: float, span: tuple[fl
 
 def animate(traj: Trajectory, profile: Profile, path: str, *, fps: float = 15.0, max_frames: int = 240,
             size: tuple[float, float] | None = None, dpi: float = 80.0,
-            title: str = "", world=None) -> int:
+            title: str = "", world=None, progress: Callable[[int, int], None] | None = None) -> int:
     """Write a GIF of the body moving to ``path``; returns the number of frames.
 
     The camera follows the body (its centre of gravity's foot stays put) and the floor's grid lines,
     fixed in the world, scroll past: the body keeps its size however far it travels.
     world: the estimator's link poses in the floor frame (``TorqueEstimate.world``); when None the
-    estimator is run on the gait's floor.
+    estimator is run on the gait's floor. progress: None or ``tick(done, total)``, called as the
+    frames are drawn.
     """
     from gaitc.plot import require_matplotlib, require_pillow
 
@@ -167,6 +169,8 @@ def animate(traj: Trajectory, profile: Profile, path: str, *, fps: float = 15.0,
         # one palette for every frame (the first frame's): Pillow then stores only what changed
         frames.append(rgb.quantize(colors=64, method=Image.Quantize.MEDIANCUT) if not frames
                       else rgb.quantize(palette=frames[0], dither=Image.Dither.NONE))
+        if progress is not None:
+            progress(k + 1, len(idx))
     buf = io.BytesIO()
     frames[0].save(buf, format="GIF", save_all=True, append_images=frames[1:], optimize=False,
                    duration=max(int(round(1000 / play_fps)), 20), loop=0)

@@ -264,7 +264,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
     scheduler = Scheduler(plan.rate, clock=clock, sleep=sleep)
     last_sent = [-1]
     extra_bytes = [0]
-    progress = progress or Progress("quiet", len(plan.frames), plan.rate, "")
+    progress = progress or Progress(len(plan.frames), plan.rate)
     reader = StatusReader(protocol) if protocol in safety.BUS_PROTOCOLS else None
 
     def send(data: bytes) -> None:
