@@ -155,7 +155,7 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
 
     Prints, per point, pass/fail, the worst torque margin ((limit - peak) / limit over the joints),
     the energy per distance (eq. 32) and each joint's sustained peak torque. The exit code is 0
-    whether or not points fail the check (2 on bad input).
+    whether or not points fail the check (2 on bad input, 3 when --scheduler cannot be reached).
     """
     import json
     from pathlib import Path
