@@ -6,7 +6,6 @@ exit code in one place (``gaitc.cli``), so no traceback reaches the user.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import IntEnum
@@ -82,6 +81,8 @@ class HardwareError(GaitcError):
 
 def did_you_mean(word: str, choices: Iterable[str]) -> str:
     """A ' (did you mean X?)' suffix naming the closest choices, or '' when none is close."""
+    import difflib  # here: only an error needs it (~2 ms to import)
+
     close = difflib.get_close_matches(word, list(choices), n=3, cutoff=0.6)
     if not close:
         return ""

@@ -26,7 +26,6 @@ import contextlib
 import errno
 import os
 import re
-import secrets
 import stat
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -320,7 +319,7 @@ def _create_temporary(real: str) -> tuple[int, str]:
     folder, name = os.path.split(real)
     while True:
         # the name's first 100 characters: the temporary's name fits wherever the target's does
-        tmp = os.path.join(folder, f".{name[:100]}.gaitc-{os.getpid()}-{secrets.token_hex(4)}.tmp")
+        tmp = os.path.join(folder, f".{name[:100]}.gaitc-{os.getpid()}-{os.urandom(4).hex()}.tmp")
         try:
             return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), tmp
         except FileExistsError:

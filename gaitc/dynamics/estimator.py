@@ -22,7 +22,6 @@ computed in that plane (2-D arrays, angles instead of rotation matrices): the ch
 from __future__ import annotations
 
 import math
-import statistics
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -234,8 +233,10 @@ def impact_time(frames: Frames, inertia: np.ndarray, compliance: np.ndarray) -> 
         return 0.0
     m, l = frames.masses[1:], frames.lengths[1:]
     I = m * l * l / 3.0 + inertia[1:, 1]
-    # (statistics.median: np.median's NaN check imports numpy.ma, ~15 ms on the first call)
-    return float(statistics.median((math.pi * np.sqrt(I * compliance)).tolist()))
+    # the median by sorting: np.median's NaN check imports numpy.ma (~15 ms on the first call) and
+    # statistics costs ~7 ms to import; the middle value, or the mean of the middle two
+    periods = np.sort(math.pi * np.sqrt(I * compliance), axis=None)
+    return float(0.5 * (periods[(periods.size - 1) // 2] + periods[periods.size // 2]))
 
 
 def elastic_time(frames: Frames, inertia: np.ndarray, compliance: np.ndarray) -> float:
