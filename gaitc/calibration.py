@@ -234,7 +234,7 @@ def to_units(angles: np.ndarray, profile: Profile, unit: str, *, time: np.ndarra
             raise ViolationError(
                 f"joint {profile.joints[j].name!r} (joint {j + 1}) at {_when(time, t)}: servo angle "
                 f"{math.degrees(a[t, j]):.2f} deg maps to {units[t, j]} {unit}, outside {name} "
-                f"{lo_j}-{hi_j}{more}; the profile's calibration and its controller disagree"
+                f"{lo_j}-{hi_j} {unit}{more}; the profile's calibration and its controller disagree"
             )
     return units
 

@@ -381,7 +381,7 @@ def decode_maestro_script(data: bytes, p: Profile, traj: Trajectory) -> np.ndarr
 def decode_arduino(data: bytes, p: Profile, traj: Trajectory) -> np.ndarray:
     text = data.decode("ascii")
     pins = [int(v) for v in re.search(r"gaitc_pins\[GAITC_JOINTS\] = \{([^}]*)\}", text).group(1).split(",")]
-    assert pins == list(p.controller.channels)
+    assert pins == list(range(2, 2 + len(p.joints)))  # the default pins skip the serial pins 0 and 1
     assert int(re.search(r"#define GAITC_PERIOD_US (\d+)UL", text).group(1)) == round(1e6 / traj.rate)
     table = re.search(r"gaitc_frames\[GAITC_FRAMES\]\[GAITC_JOINTS\] PROGMEM = \{(.*?)\};", text, re.S).group(1)
     rows = re.findall(r"\{([^}]*)\}", table)

@@ -59,6 +59,8 @@ class JointTorques:
     energy_per_distance: J/m (eq. 32; inf when it costs energy and does not move); distance: m moved
     required_friction: (T,) the friction coefficient the supports need (the estimator's stick
                model), None when the engine gives none (MuJoCo simulates the sliding itself)
+    support_load: (T,) the floor's normal force on the body as a share of its weight, when the engine
+               gives it (what a friction need is a ratio over)
     band:      the engine's accuracy (share of the peak); findings: what only this engine sees
     peak_source: per joint ``impact`` or ``sustained`` when the engine tells; None: derived from
                the series (``peak_sources``)
@@ -77,6 +79,7 @@ class JointTorques:
     findings: tuple[Finding, ...] = ()
     peak_source: tuple[str, ...] | None = None
     settings: dict = field(default_factory=dict)
+    support_load: np.ndarray | None = None
 
     @cached_property
     def peak_index(self) -> np.ndarray:
@@ -176,12 +179,14 @@ def estimator_torques(traj: Trajectory, profile: Profile, env: Environment, *, f
     from gaitc.dynamics import estimate
 
     est = estimate(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
+    weight = sum(link.mass for link in profile.links) * env.g
     return JointTorques(
         engine="estimator", time=np.asarray(traj.time, dtype=float), torque=est.torque,
         sustained=est.sustained_torque, power=est.power, energy_per_distance=float(est.energy_per_distance),
         distance=float(est.distance), required_friction=np.asarray(est.required_friction, dtype=float),
         band=ESTIMATOR_BAND,
         peak_source=tuple("impact" if hit else "sustained" for hit in np.asarray(est.peak_impact, dtype=bool)),
+        support_load=np.asarray(est.normal_force, dtype=float).sum(axis=1) / weight if weight > 0 else None,
     )
 
 

@@ -128,8 +128,11 @@ def _totals(report: Report) -> str:
         f"distance {report.distance:.3f} m" if math.isfinite(report.distance) else "distance -",
         (f"energy per distance {report.energy_per_distance:.3g} J/m"
          if math.isfinite(report.energy_per_distance) else "energy per distance -"),
-        (f"friction needed {report.required_friction:.2f} (floor mu {s.get('friction')}, "
-         f"{s.get('friction_source')})" if math.isfinite(report.required_friction)
+        (f"peak friction need {report.required_friction:.2f}"
+         + (" (when, and over what load: see the friction warning)"
+            if any(f.code == "friction" for f in report.findings) else "")
+         + f"; floor mu {s.get('friction')} ({s.get('friction_source')})"
+         if math.isfinite(report.required_friction)
          else f"floor mu {s.get('friction')}"),
         f"model {s.get('friction_model')}, window {s.get('window', 0) * 1000:.0f} ms",
         _engine(s),

@@ -95,21 +95,45 @@ def check_torque(
     return out
 
 
-def check_friction(required: np.ndarray, time: np.ndarray, mu: float) -> list[Finding]:
+# share of the body's weight on the floor below which a friction need is a ratio over almost nothing
+NEAR_ZERO_LOAD = 0.1
+
+
+def check_friction(required: np.ndarray, time: np.ndarray, mu: float,
+                   load: np.ndarray | None = None) -> list[Finding]:
     """A ``friction`` warning when the friction coefficient the gait needs, (T,), exceeds the
-    floor's ``mu`` at some time: first time, the peak need and the share of time it is short."""
+    floor's ``mu`` at some time: first time and share of time it is short, and what the peak need
+    is: when, for how long it stays above ``mu``, the load it is a ratio over (``load``: (T,) the
+    floor's normal force as a share of the body's weight) and the median need beside it. A peak
+    many times the median is one instant (a kink, a support lifting off), not the gait's need."""
     need = np.asarray(required, dtype=float)
     finite = np.isfinite(need)
     short = finite & (need > mu * (1 + 1e-12))
     if not short.any():
         return []
     first = int(short.argmax())
-    peak = float(need[finite].max())
+    k = int(np.where(finite, need, -np.inf).argmax())
+    peak = float(need[k])
+    lo, hi = k, k  # the run of samples above mu around the peak
+    while lo > 0 and short[lo - 1]:
+        lo -= 1
+    while hi < len(need) - 1 and short[hi + 1]:
+        hi += 1
+    span = float(time[hi] - time[lo]) if hi > lo else 0.0
     share = float(short.mean())
+    median = float(np.median(need[finite]))
+    when = f"at t={time[k]:.3f} s"
+    if load is not None and np.isfinite(load[k]):
+        carried = float(load[k])
+        when += (f", an instant when the floor carries only {carried:.0%} of the body's weight (the need is the "
+                 "sideways force over that near-zero load)" if carried < NEAR_ZERO_LOAD
+                 else f", the floor carrying {carried:.0%} of the body's weight")
+    above = (f"above the floor's mu={mu:g} for {span:.3g} s around the peak" if span > 0
+             else f"above the floor's mu={mu:g} at that one sample only")
     return [Finding(
         "friction", "warning",
-        f"the gait needs friction up to {peak:.2f}, the floor gives mu={mu:g}: supports slide "
-        f"{share:.0%} of the time (first at t={time[first]:.3f} s)",
+        f"the gait needs friction up to {peak:.2f} {when}; {above}, its median need is {median:.2g}: "
+        f"supports slide {share:.0%} of the time (first at t={time[first]:.3f} s)",
         time=float(time[first]), value=peak, limit=float(mu), unit="",
     )]
 
@@ -135,7 +159,7 @@ def check_dynamics(
                             sources=sources, engine=torques.engine)
     findings += torques.findings
     if friction_model == "stick" and torques.required_friction is not None:
-        findings += check_friction(torques.required_friction, traj.time, env.friction)
+        findings += check_friction(torques.required_friction, traj.time, env.friction, torques.support_load)
     return torques, findings
 
 

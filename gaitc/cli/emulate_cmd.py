@@ -10,6 +10,7 @@ says whether anything was wrong (checksum errors, malformed packets, out-of-rang
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -20,9 +21,38 @@ from gaitc.cli.completion_cmd import profiles
 
 MAX_SECONDS = 1e6  # s (11.6 days): beyond this, leave --seconds out and stop it with Ctrl-C
 _PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
+_COUNT = re.compile(r"\d+(:\w+)?")  # the N[:CODE] of a fault, written as a word of its own
 
 
-@click.command("emulate")
+class _FaultCommand(click.Command):
+    """``--fault SPEC`` as one word (``error-after=100``, ``'error-after 100'``) or, as the docs write
+    it, two: ``--fault error-after 100``; the count after a ``-after`` joins its option's value."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        return super().parse_args(ctx, join_fault_counts(args))
+
+
+def join_fault_counts(args: list[str]) -> list[str]:
+    """``[..., "--fault", "error-after", "100", ...]`` -> ``[..., "--fault", "error-after 100", ...]``
+    (also ``--fault=error-after 100``); nothing else changes."""
+    out: list[str] = []
+    i = 0
+    while i < len(args):
+        arg = args[i]
+        if arg == "--":
+            return out + args[i:]
+        value_at = i + 1 if arg == "--fault" else i if arg.startswith("--fault=") else None
+        if value_at is not None and value_at + 1 < len(args) and args[value_at].lower().endswith("-after") \
+                and _COUNT.fullmatch(args[value_at + 1]):
+            out += [*args[i:value_at], f"{args[value_at]} {args[value_at + 1]}"]
+            i = value_at + 2
+            continue
+        out.append(arg)
+        i += 1
+    return out
+
+
+@click.command("emulate", cls=_FaultCommand)
 @click.option("--protocol", "protocol", required=True, type=click.Choice(_PROTOCOLS), metavar="P",
               help=f"Wire protocol to decode: {', '.join(_PROTOCOLS)}.")
 @click.option("--profile", "-p", metavar="P", envvar=ENVIRONMENT["profile"], callback=environment_default,

@@ -175,6 +175,12 @@ def _check(traj, prof, env, force: bool, as_json: bool):
     return report
 
 
+def _queries(s: dict) -> str:
+    """The verify queries as counted (``other_bytes`` is their bytes on the line)."""
+    n = (s.get("verify") or {}).get("queries", 0)
+    return f"{n} verify {'query' if n == 1 else 'queries'}"
+
+
 def _print_summary(s: dict) -> None:
     from gaitc.cli.output import print_table
 
@@ -194,14 +200,14 @@ def _print_summary(s: dict) -> None:
         ("rate", f"{'-' if rate is None else f'{rate:.3f}'} Hz achieved of {s['rate_hz']:g} Hz"),
         ("jitter", f"p50 {ms(jit['p50'])}, p99 {ms(jit['p99'])}, max {ms(jit['max'])}"),
         ("late / skipped", f"{s['late_frames']} / {s['skipped_frames']}"),
-        ("bytes", f"{s['bytes']:,}" + (f" (+{s['other_bytes']:,} queries)" if s["other_bytes"] else "")),
+        ("bytes", f"{s['bytes']:,}" + (f" (+{s['other_bytes']:,} bytes of {_queries(s)})" if s["other_bytes"] else "")),
         ("start / end", f"from {s['start_from']}; end: {s['end']}"
                         + (f"; torque left {s['torque_after']}" if s["torque_after"] else "")),
     ]
     if s.get("verify"):
         v = s["verify"]
-        rows.append(("verify", f"{v['queries']} queries, {v['replies']} replies" if v["supported"]
-                     else "not available for this protocol"))
+        rows.append(("verify", f"{_queries(s)} ({s['other_bytes']:,} bytes), {v['replies']} replies"
+                     if v["supported"] else "not available for this protocol"))
     if s["forced"]:
         rows.append(("FORCED", f"check failed; {s['clamped_samples']} sample(s) clamped to range"))
     print_table("gaitc stream", ["item", "value"], rows)

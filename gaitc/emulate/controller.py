@@ -61,7 +61,7 @@ class Fault:
     @classmethod
     def parse(cls, text: str) -> Fault:
         """``error-after N[:CODE]``, ``close-after N``, ``stall``, ``stall-after N``, ``silent``, ``zeros``
-        (every kind takes ``-after N``)."""
+        (every kind takes ``-after N``; N may follow after a space or ``=``: ``error-after=100``)."""
         spec = text.strip().lower()
         code = None
         if ":" in spec:
@@ -71,10 +71,11 @@ class Fault:
             except ValueError:
                 raise InputError(f"--fault {text!r}: error code {code_text!r} is not a number") from None
         kind, _, after = spec.partition("-after")
+        after = after.strip().removeprefix("=").strip()
         if kind not in cls.KINDS:
             raise InputError(f"--fault: unknown fault {text!r}{did_you_mean(kind, cls.KINDS)}; "
                              "expected error-after N[:CODE], close-after N, stall[-after N], silent or zeros")
-        if _ and not after.strip().isdigit():
+        if _ and not (after.isascii() and after.isdigit()):
             raise InputError(f"--fault {text!r}: expected a frame count after '-after'")
         if code is not None and kind != "error":
             raise InputError(f"--fault {text!r}: only error-after takes a :CODE")

@@ -303,7 +303,9 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
             scheduler.run(plan.frames, send, idle=idle, after=after, stop=stop)
         if verifier is not None:  # a last look: an error in the final frames must not go unseen
             if not verifier.pending:
-                transport.write(verifier.query_bytes())  # type: ignore[attr-defined]
+                query = verifier.query_bytes()
+                transport.write(query)  # type: ignore[attr-defined]
+                extra_bytes[0] += len(query)  # every query's bytes, as the summary's count says
                 verifier.sent(clock())
             verifier.wait_reply(transport, clock, sleep)
     except (Stopped, WriteCancelled, KeyboardInterrupt, HardwareError) as exc:

@@ -6,7 +6,8 @@
 #   table  := static const uint16_t gaitc_frames[FRAMES][JOINTS] PROGMEM = { {us, ...}, ... };
 #             pulse widths in whole microseconds (servo.pulse line, nearest, ties away from zero)
 #   defines: GAITC_JOINTS, GAITC_FRAMES, GAITC_PERIOD_US (frame period), GAITC_START_MS
-#   pins   := gaitc_pins[j] = the Arduino pin of joint j's servo: controller.options.pins, else its channel
+#   pins   := gaitc_pins[j] = the Arduino pin of joint j's servo: controller.options.pins, else FIRST_PIN + j
+#             (2, 3, ...: pins 0 and 1 are the Uno's serial RX/TX, which uploading and Serial use)
 #   The sketch (Servo library) attaches each pin with limits covering its pulse range, holds the first
 #   frame GAITC_START_MS, then shows frame floor(elapsed / period) on an absolute schedule (no drift)
 #   and holds the last frame. The table is at most 32767 bytes (AVR object limit).
@@ -28,6 +29,8 @@ from gaitc.trajectory import Trajectory
 
 MAX_TABLE_BYTES = 32767
 START_MS = 1000
+FIRST_PIN = 2  # the default pins are 2, 3, ...: 0 and 1 are the serial RX/TX of an Uno (and Nano, Mega)
+SERIAL_PINS = (0, 1)
 # Arduino AVR Servo library: attach(pin, min, max) stores (544 - min) / 4 and (2400 - max) / 4 in int8_t
 ATTACH_MIN_RANGE = (36, 1052)
 ATTACH_MAX_RANGE = (1892, 2908)
@@ -84,10 +87,12 @@ def _c_array(values: list[int]) -> str:
 
 
 def arduino_pins(profile: Profile) -> list[int]:
-    """The pin of each joint: ``controller.options.pins`` if given, else the joints' channels."""
+    """The pin of each joint: ``controller.options.pins`` if given, else 2, 3, ... in joint order
+    (``FIRST_PIN``: never the serial pins 0 and 1, which a servo there would twitch on every upload
+    and which ``Serial`` needs)."""
     where = Location(profile.source or profile.name, key="controller.options.pins")
     raw = profile.controller.options.get("pins")
-    pins = list(profile.controller.channels) if raw is None else raw
+    pins = [FIRST_PIN + j for j in range(len(profile.joints))] if raw is None else raw
     if (not isinstance(pins, (list, tuple)) or len(pins) != len(profile.joints)
             or any(isinstance(p, bool) or not isinstance(p, int) or not 0 <= p <= 255 for p in pins)
             or len(set(pins)) != len(pins)):
@@ -123,6 +128,9 @@ def render(traj: Trajectory, profile: Profile) -> bytes:
         "bytes of flash",
         "gaitc_frames[k][j]: pulse width of joint j in frame k, microseconds; gaitc_pins[j]: its pin",
         "joints: " + ", ".join(f"{j.name}->pin {pin}" for j, pin in zip(profile.joints, pins, strict=True)),
+        *([f"pins {', '.join(str(p) for p in pins if p in SERIAL_PINS)} are the serial RX/TX of an Uno, Nano "
+           "or Mega (uploads and Serial use them): move those servos unless the board's USB is separate"]
+          if set(pins) & set(SERIAL_PINS) else []),
         "",
         "Player sketch: save this header as gait.h beside a sketch containing:",
         "",

@@ -35,5 +35,5 @@ def limits(profile: Profile) -> tuple[int, int]:
 
 TARGET = register(wire_target(
     "dynamixel1", "ticks", "ROBOTIS Dynamixel Protocol 1.0 Sync Write of Goal Position (AX-12 style)",
-    encode_frame, bytes_per_frame, limits, "the AX-12 goal positions 0-1023",
+    encode_frame, bytes_per_frame, limits, "the AX-12 goal positions",
 ))

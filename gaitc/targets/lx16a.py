@@ -36,5 +36,5 @@ def limits(profile: Profile) -> tuple[int, int]:
 
 TARGET = register(wire_target(
     "lx16a", "ticks", "Hiwonder LX-16A bus servos, MOVE_TIME_WRITE per servo",
-    encode_frame, bytes_per_frame, limits, "the LX-16A positions 0-1000", timed=True,
+    encode_frame, bytes_per_frame, limits, "the LX-16A positions", timed=True,
 ))

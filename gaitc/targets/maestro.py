@@ -88,5 +88,5 @@ def limits(profile: Profile) -> tuple[int, int]:
 
 TARGET = register(wire_target(
     "maestro", "qus", "Pololu Maestro compact protocol (Set Multiple Targets on Mini Maestros)",
-    encode_frame, bytes_per_frame, limits, "the Maestro's 14-bit targets 1-16383 qus",
+    encode_frame, bytes_per_frame, limits, "the Maestro's 14-bit targets",
 ))

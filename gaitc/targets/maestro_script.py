@@ -90,7 +90,7 @@ def build(traj: Trajectory, profile: Profile) -> MaestroScript:
     chans = maestro_channels(profile, "maestro-script")
     with for_target("maestro-script"):
         units = calibration.to_units(traj.angles, profile, "qus", time=traj.time, limits=(1, MAX_QUS),
-                                     limit_name="the Maestro's 14-bit targets 1-16383 qus")
+                                     limit_name="the Maestro's 14-bit targets")
     order = sorted(range(len(chans)), key=lambda j: chans[j])
     all_sub = subroutine_name([chans[j] for j in order])
     subs: dict[str, list[int]] = {all_sub: [chans[j] for j in order]}

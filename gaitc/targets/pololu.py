@@ -38,5 +38,5 @@ def bytes_per_frame(profile: Profile) -> int:
 
 TARGET = register(wire_target(
     "pololu", "qus", "Pololu Maestro, Pololu protocol with device number (daisy-chain safe)",
-    encode_frame, bytes_per_frame, limits, "the Maestro's 14-bit targets 1-16383 qus",
+    encode_frame, bytes_per_frame, limits, "the Maestro's 14-bit targets",
 ))

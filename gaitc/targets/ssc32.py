@@ -50,5 +50,5 @@ def limits(profile: Profile) -> tuple[int, int]:
 
 TARGET = register(wire_target(
     "ssc32", "us", "Lynxmotion SSC-32 command lines, one timed group move per frame (file and wire)",
-    encode_frame, bytes_per_frame, limits, "the SSC-32's 500-2500 us", timed=True, suffix=".txt",
+    encode_frame, bytes_per_frame, limits, "the SSC-32's pulse range", timed=True, suffix=".txt",
 ))

@@ -2,7 +2,7 @@
  * gaitc arduino: gait serpentine (40e1cdca82c2) on profile chen2007-planar-wheels (4abc216b4407)
  * 101 frames x 8 joints at 5 Hz (20.000 s); table 1616 bytes of flash
  * gaitc_frames[k][j]: pulse width of joint j in frame k, microseconds; gaitc_pins[j]: its pin
- * joints: j1->pin 0, j2->pin 1, j3->pin 2, j4->pin 3, j5->pin 4, j6->pin 5, j7->pin 6, j8->pin 7
+ * joints: j1->pin 2, j2->pin 3, j3->pin 4, j4->pin 5, j5->pin 6, j6->pin 7, j7->pin 8, j8->pin 9
  *
  * Player sketch: save this header as gait.h beside a sketch containing:
  *
@@ -49,7 +49,7 @@
 #define GAITC_PERIOD_US 200000UL
 #define GAITC_START_MS 1000UL
 
-static const uint8_t gaitc_pins[GAITC_JOINTS] = {0, 1, 2, 3, 4, 5, 6, 7};
+static const uint8_t gaitc_pins[GAITC_JOINTS] = {2, 3, 4, 5, 6, 7, 8, 9};
 static const uint16_t gaitc_attach_min[GAITC_JOINTS] = {500, 500, 500, 500, 500, 500, 500, 500};
 static const uint16_t gaitc_attach_max[GAITC_JOINTS] = {2500, 2500, 2500, 2500, 2500, 2500, 2500, 2500};
 
