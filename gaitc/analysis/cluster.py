@@ -81,7 +81,8 @@ def cluster_pool(address: str) -> Iterator[RunAll]:
         raise HardwareError(f"cannot reach the Dask scheduler at {address}: {_reason(exc)}") from None
     except Exception as exc:  # something answered, but not as a Dask scheduler (a garbled handshake)
         _close(cluster)
-        raise HardwareError(f"no Dask scheduler answers at {address}: {type(exc).__name__}: {_reason(exc)}") from None
+        raise HardwareError(f"what answers at {address} is not a Dask scheduler ({type(exc).__name__}: "
+                            f"{_reason(exc)[:200]})") from None
     lost = (OSError, TimeoutError, distributed.client.FutureCancelledError)
     futures: list[Any] = []
 
@@ -94,7 +95,7 @@ def cluster_pool(address: str) -> Iterator[RunAll]:
         futures.extend(batch)
         for future in distributed.as_completed(batch):
             if future.status == "error":
-                yield future.result()  # raises the worker's exception, as the local pool does
+                future.result()  # raises the point's own exception (a bug: bad input is a row), as locally
             try:
                 result = future.result()
             except lost as exc:
