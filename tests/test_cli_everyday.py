@@ -214,6 +214,8 @@ def test_gaitc_profile_is_the_default_and_the_option_wins(tmp_path: Path, monkey
     doc = json.loads(out)
     assert doc["settings"]["profile"] == "chen2007-sim16"
     assert doc["settings"]["sources"]["profile"] == "environment"
+    code, out, _ = run_cli(["check", gait])
+    assert out.splitlines()[0].startswith("flapping on chen2007-sim16 ($GAITC_PROFILE): ")  # so says the title
     code, out, _ = run_cli(["check", gait, "--json", "--profile", "chen2007-spatial", "--rate", "25Hz",
                             "--set", "friction=0.5"])
     doc = json.loads(out)

@@ -157,7 +157,12 @@ def render_report(report: Report, console: Console | PlainConsole) -> None:
     """Joints table, the gait's totals, then the findings."""
     heads, rows = _joint_cells(report)
     s = report.settings
-    title = f"{s.get('gait', '')} on {s.get('profile', '')}: {s.get('samples')} frames at {s.get('rate')} Hz"
+    robot = str(s.get("profile", ""))
+    if (s.get("sources") or {}).get("profile") == "environment":
+        from gaitc.cli.common import ENVIRONMENT
+
+        robot += f" (${ENVIRONMENT['profile']})"  # a default the user may have forgotten setting
+    title = f"{s.get('gait', '')} on {robot}: {s.get('samples')} frames at {s.get('rate')} Hz"
     if not console.is_terminal:
         console.print(printable(title), markup=False, highlight=False)
         cells = [heads] + [[printable(c) + ("!" if bad else "") for c, bad in r] for r in rows]

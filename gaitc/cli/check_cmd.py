@@ -56,10 +56,10 @@ def command(ctx: click.Context, gait: str, profile: str | None, friction_model: 
         report = run_checks(traj, prof, env, friction_model=friction_model, window=window,  # type: ignore[arg-type]
                             purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
                             engine=engine, progress=bar.tick)
+    # where each setting came from (docs/check.md), for --json and the human title
+    sources = value_sources(ctx, gait, gait_opts.overrides(friction=False))
+    report = replace(report, settings={**report.settings, "sources": sources})
     if as_json:
-        # where each setting came from (docs/check.md)
-        sources = value_sources(ctx, gait, gait_opts.overrides(friction=False))
-        report = replace(report, settings={**report.settings, "sources": sources})
         click.echo(report.to_json())
     else:
         from gaitc.check import render_report
