@@ -310,7 +310,10 @@ def test_checking_the_json_gives_the_findings_of_checking_the_gait(tmp_path, gai
     code_json, out_json, err = run_cli(["check", str(seq), "--json"])
     assert code_json == code_yaml, err
     a, b = json.loads(out_yaml), json.loads(out_json)
+    sources_yaml, sources_json = a["settings"].pop("sources"), b["settings"].pop("sources")
     assert a["findings"] == b["findings"] and a["settings"] == b["settings"]
+    assert sources_json["profile"] == sources_json["rate"] == "sequence file"  # where they come from differs
+    assert sources_yaml["profile"] == ("option" if profile else "gait file")
     if gait == "curved-rolling":  # a documented counter-example stays one
         assert any(f["code"] == "counter-example" for f in b["findings"])
 
