@@ -52,11 +52,10 @@ def builtins(ctx: click.Context, param: click.Parameter, incomplete: str) -> lis
 
 
 def targets(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
-    """``--target``: every registered target, its description as the help."""
+    """``--target``: every registered target (by name only: no target module is imported)."""
     from gaitc.targets import TARGETS
 
-    found = dict(TARGETS)
-    return _items(found, incomplete, helps={n: t.description for n, t in found.items()})
+    return _items(TARGETS.names(), incomplete)
 
 
 def protocols(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
