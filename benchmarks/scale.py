@@ -58,20 +58,21 @@ def _child_env() -> dict[str, str]:
 GAITC = [sys.executable, "-c", "import sys; from gaitc.cli import main; sys.argv[0] = 'gaitc'; main()"]
 
 
-def _run(args: list[str], timeout: float = 3600) -> tuple[int, float, float, float]:
-    """(exit code, CPU s, wall s, peak RSS bytes) of one child process ``args``.
+def _run(args: list[str], timeout: float = 3600) -> tuple[int, float, float, float, str]:
+    """(exit code, CPU s, wall s, peak RSS bytes, last line of stderr) of one child process ``args``.
 
     The child is started through a small Python parent whose RUSAGE_CHILDREN then holds this one
     child alone, so its ru_maxrss is the child's peak, not the largest of every earlier run.
     """
     probe = ("import resource, subprocess, sys, time; t = time.perf_counter(); "
-             "code = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode; "
+             "p = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True); "
              "wall = time.perf_counter() - t; r = resource.getrusage(resource.RUSAGE_CHILDREN); "
-             "print(code, r.ru_utime + r.ru_stime, wall, r.ru_maxrss * 1024)")
+             "tail = (p.stderr.strip().splitlines() or [''])[-1]; "
+             "print(p.returncode, r.ru_utime + r.ru_stime, wall, r.ru_maxrss * 1024, tail)")
     out = subprocess.run([sys.executable, "-c", probe, *args], capture_output=True, text=True, env=_child_env(),
                          cwd=ROOT, timeout=timeout, check=True)
-    code, cpu, wall, rss = out.stdout.split()
-    return int(code), float(cpu), float(wall), float(rss)
+    code, cpu, wall, rss, *tail = out.stdout.split(" ")
+    return int(code), float(cpu), float(wall), float(rss), " ".join(tail).strip()
 
 
 # ------------------------------------------------------------------------------------------ memory
@@ -91,10 +92,10 @@ def memory_figures(quick: bool = False) -> list[Figure]:
             if quick:
                 at = args.index("--duration") + 1
                 args = [*args[:at], str(float(args[at]) / 10), *args[at + 1:]]
-            code, cpu, _, rss = _run([*GAITC, *args])
+            code, cpu, _, rss, said = _run([*GAITC, *args])
             label = "gaitc " + " ".join(a if a != out else "OUT.csv" for a in args) + (" (quick)" if quick else "")
             ok = code in (0, 1)  # 1: the check found a violation, the run itself completed
-            measured = f"{rss / MB:.0f} MB peak RSS, {cpu:.1f} s CPU" + ("" if ok else f", exit {code}")
+            measured = f"{rss / MB:.0f} MB peak RSS, {cpu:.1f} s CPU" + ("" if ok else f", exit {code}: {said}")
             rows.append(Figure(label, measured, f"< {goal_mb} MB", None if quick else ok and rss < goal_mb * MB))
     return rows
 
@@ -126,14 +127,14 @@ def process_figures(pairs: int = 11) -> list[Figure]:
         _run(args)  # warm-up: byte-code written, files in the page cache
     check, numpy, ratios, helps = [], [], [], []
     for _ in range(pairs):
-        code, a, _, _ = _run(GAITC + CHECK)
+        code, a, _, _, said = _run(GAITC + CHECK)
         if code != 0:
-            return [Figure("gaitc check sim16-wave", f"exit {code}", "exit 0", False)]
-        _, b, _, _ = _run(NUMPY)
+            return [Figure("gaitc check sim16-wave", f"exit {code}: {said}", "exit 0", False)]
+        b = _run(NUMPY)[1]
         check.append(a)
         numpy.append(b)
         ratios.append(a / b)
-        _, help_cpu, help_wall, _ = _run([*GAITC, "--help"])
+        _, help_cpu, help_wall, _, _ = _run([*GAITC, "--help"])
         helps.append((help_cpu, help_wall))
     ratio = statistics.median(ratios)
     help_cpu = statistics.median(c for c, _ in helps)
