@@ -80,7 +80,7 @@ def main() -> None:
           f"median {np.nanmedian(st.required_friction):.4f}; chapter model pull: median "
           f"{np.median(np.hypot(ch.pull[:, 0], ch.pull[:, 1])):.2f} N (mu x weight = {0.3 * 1.6 * 9.8:.2f} N)")
     print("\n## Section 3.3: the 9-link robot, alpha = 0.4 rad (gait carpet-wave, chen2007-planar)\n")
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
 
     traj, prof = compile_gait("carpet-wave")
     print("| floor | chapter max joint torque | stick max sustained (raw) | chapter model max | required mu |")

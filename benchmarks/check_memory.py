@@ -1,4 +1,4 @@
-"""Peak memory of `gaitc check` per sample, beside the model gaitc.plan refuses oversized gaits by.
+"""Peak memory of `gaitc check` per sample, beside the model gaitc.gait.plan refuses oversized gaits by.
 
     python benchmarks/check_memory.py [--quick]
 
@@ -19,8 +19,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from gaitc import plan  # noqa: E402
-from gaitc.profile import load_profile  # noqa: E402
+from gaitc.files.profile import load_profile  # noqa: E402
+from gaitc.gait import plan  # noqa: E402
 
 
 def _body(base: str, links: int, planar: bool, folder: Path) -> Path:

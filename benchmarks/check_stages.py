@@ -23,11 +23,11 @@ from gaitc.check import run_checks
 from gaitc.check.budget import check_budget
 from gaitc.check.collision import check_collisions, nonadjacent_pairs
 from gaitc.check.limits import check_limits
-from gaitc.compiler import compile_gait
 from gaitc.dynamics import estimate
 from gaitc.dynamics.environment import Environment
-from gaitc.kinematics import link_frames
-from gaitc.model import Controller, Joint, Link, Profile, Servo
+from gaitc.dynamics.kinematics import link_frames
+from gaitc.gait.compiler import compile_gait
+from gaitc.types import Controller, Joint, Link, Profile, Servo
 
 
 def median_ms(fn, runs: int = 5) -> float:

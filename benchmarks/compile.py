@@ -16,10 +16,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from gaitc.compiler import compile_gait
-from gaitc.generate import generate
-from gaitc.plan import load_gait, resolve
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
+from gaitc.gait.compiler import compile_gait
+from gaitc.gait.generate import generate
+from gaitc.gait.plan import load_gait, resolve
 
 BIG_PROFILE = """\
 profile: bench-1000

@@ -78,8 +78,8 @@ def check_total() -> None:
     from gaitc.check.budget import check_budget
     from gaitc.check.collision import check_collisions
     from gaitc.check.limits import check_limits
-    from gaitc.compiler import compile_gait
-    from gaitc.kinematics import link_frames
+    from gaitc.dynamics.kinematics import link_frames
+    from gaitc.gait.compiler import compile_gait
 
     traj, profile = compile_gait("sim16-wave")
     env = Environment.from_meta(traj.meta)
@@ -110,7 +110,7 @@ sys.path.insert(0, {root!r})
 from gaitc._heap import keep_freed_memory
 keep_freed_memory()
 from gaitc.check import run_checks
-from gaitc.compiler import compile_gait
+from gaitc.gait.compiler import compile_gait
 import gaitc.check.collision, gaitc.dynamics, gaitc.targets.budget
 traj, profile = compile_gait("sim16-wave")
 t0 = time.process_time()

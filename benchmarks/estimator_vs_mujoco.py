@@ -31,8 +31,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gaitc.compiler import compile_gait
 from gaitc.dynamics import Environment, estimate
+from gaitc.gait.compiler import compile_gait
 
 CASES = [
     ("chapter 3.2, 12 s, 0.2 m/s, 20 N m servos", "sim16-wave",
@@ -169,7 +169,7 @@ def matrix_profile(case: Case, strength: float = 1.0):
     """The case's body: equal box links (solid boxes' inertia), pitch or pitch/yaw joints."""
     import math
 
-    from gaitc.model import Controller, Joint, Link, Profile, Servo
+    from gaitc.types import Controller, Joint, Link, Profile, Servo
 
     width, height = SECTIONS[case.section]
     l = case.link_length

@@ -17,7 +17,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from gaitc.compiler import compile_gait
+from gaitc.gait.compiler import compile_gait
 from gaitc.sim.mjcf import Bar, SimSettings
 from gaitc.sim.run import simulate
 

@@ -42,7 +42,7 @@ def _side(forward: float, lateral: float) -> str:
 
 def evaluate(job: tuple[str, dict]) -> dict:
     """Free run, then the highest bar crossed (bisection over HEIGHTS_CM)."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.sim.mjcf import Bar, SimSettings
     from gaitc.sim.run import simulate
 
@@ -74,7 +74,7 @@ def evaluate(job: tuple[str, dict]) -> dict:
 
 def evaluate_wave(job: tuple[str, dict]) -> dict:
     """A head-first traveling wave: the highest bar crossed (bar ahead of the head, 3 cm away)."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.sim.mjcf import Bar, SimSettings
     from gaitc.sim.run import simulate
 
@@ -99,7 +99,7 @@ def evaluate_wave(job: tuple[str, dict]) -> dict:
 
 def robustness(job: tuple[str, str, float, float, float]) -> tuple[tuple[str, str, float], bool, float]:
     """One rerun of a wave over an 8 cm bar: ((amplitude, frequency, mu), crossed, peak torque)."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.sim.mjcf import Bar, SimSettings
     from gaitc.sim.run import simulate
 

@@ -122,7 +122,7 @@ def line_run(gait: str, protocol: str, baud: int, frame_bytes: int, seconds: flo
 def headroom() -> None:
     import numpy as np
 
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.stream import session
     from gaitc.stream.transport import open_port
 

@@ -20,8 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from gaitc.analysis.evaluate import Setup
 from gaitc.analysis.grid import Axis
 from gaitc.analysis.runner import default_jobs, run_sweep
-from gaitc.plan import load_gait
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
+from gaitc.gait.plan import load_gait
 
 
 def main() -> None:

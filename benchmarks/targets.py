@@ -24,10 +24,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gaitc import calibration
-from gaitc.model import Controller, Joint, Link, Profile, Servo, Ticks
-from gaitc.targets import get_target
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.targets import calibration, get_target
+from gaitc.types import Controller, Joint, JointInfo, Link, Profile, Provenance, Servo, Ticks, Trajectory
 
 FRAMES, JOINTS, RATE = 20_000, 8, 30.0
 DEG = math.pi / 180

@@ -9,8 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from gaitc.model import Controller, Joint, Link, Profile, Servo
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.types import Controller, Joint, JointInfo, Link, Profile, Provenance, Servo, Trajectory
 
 SERVO = Servo(range=(-np.pi / 2, np.pi / 2), max_speed=7.0, stall_torque=2.5, torque_margin=0.8)
 CONTROLLER = Controller(protocol="maestro", baud=115200, rate=100.0)

@@ -6,8 +6,7 @@ import math
 
 import numpy as np
 
-from gaitc.model import Controller, Joint, Link, Profile, Servo
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.types import Controller, Joint, JointInfo, Link, Profile, Provenance, Servo, Trajectory
 
 DEG = math.pi / 180
 

@@ -10,8 +10,7 @@ import numpy as np
 from click.testing import CliRunner
 
 from gaitc.cli import cli, main
-from gaitc.model import Profile
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.types import JointInfo, Profile, Provenance, Trajectory
 
 #: copies of the servo reference (vectors, timing table, Maestro script) kept in the repository
 REFERENCE = Path(__file__).parent / "data" / "reference"

@@ -19,11 +19,11 @@ from functools import cache
 
 from hypothesis import strategies as st
 
-from gaitc import builtin
+from gaitc.files import builtin
+from gaitc.files.profile import load_profile
 from gaitc.kinds import KINDS
-from gaitc.model import Profile
-from gaitc.profile import load_profile
 from gaitc.targets import TARGETS
+from gaitc.types import Profile
 
 DEFAULT_PROFILE = "chen2007-spatial"
 
@@ -135,7 +135,7 @@ def targets_for(profile: Profile) -> list[str]:
 
 def builtin_gaits_by_kind() -> dict[str, list[str]]:
     """Built-in single-segment gaits, by kind (for ``use:`` segments)."""
-    from gaitc.plan import load_gait
+    from gaitc.gait.plan import load_gait
 
     out: dict[str, list[str]] = {}
     for name in builtin.names("gaits"):

@@ -7,10 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from gaitc import calibration as cal
 from gaitc.errors import InputError, ViolationError
-from gaitc.model import Controller, Joint, Link, Profile, Servo, Ticks
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.targets import calibration as cal
+from gaitc.types import Controller, Joint, JointInfo, Link, Profile, Provenance, Servo, Ticks, Trajectory
 
 DEG = math.pi / 180
 

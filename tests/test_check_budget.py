@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from gaitc.check.budget import check_budget
-from gaitc.targets import Target
+from gaitc.types import Target
 from tests.check_support import chain
 
 
@@ -50,7 +50,7 @@ def test_unknown_target_name_is_bad_input():
 
 def test_builtin_mini_ssc_on_the_chapter_robot():
     # reference/timing.md: Mini SSC, 8 servos (24 B) at 9600 baud carries 40 frames/s
-    from gaitc.profile import load_profile
+    from gaitc.files.profile import load_profile
 
     p = load_profile("chen2007-spatial")
     assert check_budget(p, p.controller.rate, "wire") == []  # 30 Hz fits 40

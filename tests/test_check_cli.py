@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from gaitc import builtin
+from gaitc.files import builtin
 from tests.helpers import run_cli, write
 
 

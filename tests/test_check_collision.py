@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from gaitc.check.collision import box_separation, check_collisions, nonadjacent_pairs, separations
-from gaitc.compiler import compile_gait
-from gaitc.kinematics import link_frames
-from gaitc.model import Controller, Joint, Link, Profile
-from gaitc.profile import load_profile
+from gaitc.dynamics.kinematics import link_frames
+from gaitc.files.profile import load_profile
+from gaitc.gait.compiler import compile_gait
+from gaitc.types import Controller, Joint, Link, Profile
 from tests.check_support import DEG, chain, rolling, servo
 
 

@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gaitc import builtin
 from gaitc.check import run_checks
 from gaitc.check.engines import (
     ESTIMATOR_BAND,
@@ -23,10 +22,11 @@ from gaitc.check.engines import (
     peak_sources,
 )
 from gaitc.check.torque import check_torque
-from gaitc.compiler import compile_gait
 from gaitc.dynamics import Environment, estimate
 from gaitc.errors import InputError
-from gaitc.profile import load_profile
+from gaitc.files import builtin
+from gaitc.files.profile import load_profile
+from gaitc.gait.compiler import compile_gait
 from tests.check_support import chain
 from tests.helpers import run_cli, write
 
@@ -78,7 +78,7 @@ def test_simulate_stall_deflection_option_sets_the_exported_gains(tmp_path) -> N
 
 def test_estimator_compliance_follows_the_profile() -> None:
     from gaitc.dynamics.estimator import _robot
-    from gaitc.kinematics import link_frames
+    from gaitc.dynamics.kinematics import link_frames
 
     traj, prof = compile_gait("traveling-wave")
     frames = link_frames(prof, traj.angles)

@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from gaitc.check.findings import Finding, chapter_joint
+from gaitc.check.findings import chapter_joint
 from gaitc.check.limits import check_accel, check_angles, check_limits, check_speed, motion, servo_angles
+from gaitc.types import Finding
 from tests.check_support import DEG, chain, traj
 
 

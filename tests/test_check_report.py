@@ -8,9 +8,10 @@ import math
 
 from rich.console import Console
 
-from gaitc.check.findings import Finding, joint_finding
-from gaitc.check.render import plain_finding, render_findings, render_report
-from gaitc.check.report import JointSummary, Report, sort_findings
+from gaitc.check.findings import joint_finding
+from gaitc.check.report import sort_findings
+from gaitc.cli.check_render import plain_finding, render_findings, render_report
+from gaitc.types import Finding, JointSummary, Report
 
 JOINT_KEYS = {"name", "axis", "peak_torque", "raw_peak_torque", "rms_torque", "peak_speed", "peak_angle",
               "peak_time"}

@@ -8,11 +8,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gaitc import builtin
 from gaitc.check import DEFAULT_FRICTION, resolve_environment, run_checks
-from gaitc.compiler import compile_gait
 from gaitc.errors import InputError
-from gaitc.profile import load_profile
+from gaitc.files import builtin
+from gaitc.files.profile import load_profile
+from gaitc.gait.compiler import compile_gait
 
 BUILTIN_GAITS = builtin.names("gaits")
 

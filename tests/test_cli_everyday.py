@@ -14,10 +14,10 @@ import pytest
 import yaml
 from click.shell_completion import ShellComplete
 
-from gaitc import builtin, fileio
 from gaitc.cli import cli
 from gaitc.cli.completion_cmd import COMPLETE_VAR
 from gaitc.cli.list_cmd import origin
+from gaitc.files import builtin, fileio
 from tests.helpers import run_cli
 
 ROOT = Path(__file__).parents[1]

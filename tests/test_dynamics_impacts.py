@@ -73,8 +73,8 @@ def test_chapter_body_head_half_matches_the_engine() -> None:
     are the head end springing back after a trough link rocks onto its head-side corner, within 25 %
     (they were 26-40 % low), and the tail half not pushed out of 25 % by it."""
     pytest.importorskip("mujoco")
-    from gaitc.compiler import compile_gait
     from gaitc.dynamics import Environment, estimate
+    from gaitc.gait.compiler import compile_gait
     from gaitc.sim.mjcf import SimSettings
     from gaitc.sim.run import simulate
 

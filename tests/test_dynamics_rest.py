@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from gaitc.dynamics import Environment, estimate
-from gaitc.model import Profile
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
+from gaitc.types import Profile
 from tests._dynamics_support import chapter_case, make_profile, trajectory
 
 G = 9.81

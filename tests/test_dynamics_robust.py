@@ -13,9 +13,9 @@ import pytest
 
 from gaitc.dynamics import Environment, estimate
 from gaitc.dynamics.contact import PlanarBody, rest_planar
+from gaitc.dynamics.kinematics import link_frames
 from gaitc.dynamics.normals import Chain, split_planar
 from gaitc.dynamics.tipping import settle_planar
-from gaitc.kinematics import link_frames
 from tests._dynamics_support import make_profile, serpenoid, sim16, trajectory
 
 G = 9.81
@@ -210,7 +210,7 @@ def test_a_fall_conserves_energy_about_its_pivot():
 def test_the_bar_crossing_roll_at_1000_hz_stays_bounded():
     # the body of the bar-crossing gait rolls onto its side around t = 10.5 s; at 1000 Hz an
     # earlier version found 5e7 N m there (a yaw rate left undetermined on a single support)
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
 
     peaks = []
     for rate in (100.0, 1000.0):
@@ -235,7 +235,7 @@ def test_spatial_gaits_give_the_same_sustained_peaks_from_100_to_1000_hz(gait, p
     # the same motion sampled at 100 ... 1000 Hz: falls start from the edge or corner the CoG's foot
     # crossed, landings go on from where the fall put the body, so no rest jumps within a sample
     # (the earlier version: up to 75 % of the largest peak apart between rates here)
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
 
     peaks = {}
     for rate in (100.0, 200.0, 500.0, 1000.0):

@@ -6,7 +6,7 @@ import pytest
 
 from gaitc.emulate.controller import Fault, VirtualController, unit_limits
 from gaitc.errors import InputError
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
 from gaitc.protocols import dynamixel as host_dxl
 from gaitc.protocols import maestro as host_maestro
 

@@ -8,11 +8,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from gaitc.calibration import joint_range
-from gaitc.kinematics import link_frames
-from gaitc.profile import load_profile
+from gaitc.dynamics.kinematics import link_frames
+from gaitc.files.profile import load_profile
 from gaitc.sim.mjcf import SimSettings, build_mjcf
 from gaitc.sim.urdf import build_urdf
+from gaitc.targets.calibration import joint_range
 from tests.helpers import run_cli
 from tests.test_targets_roundtrip import PROFILES
 

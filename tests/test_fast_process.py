@@ -18,7 +18,7 @@ from rich.console import Console
 
 import gaitc.kinds
 import gaitc.targets
-from gaitc.check.render import render_report
+from gaitc.cli.check_render import render_report
 from gaitc.cli.output import PlainConsole, console
 from gaitc.errors import InputError
 from gaitc.registry import Registry
@@ -139,7 +139,8 @@ def test_check_imports_one_kind_one_target_and_neither_rich_nor_metadata():
     modules, out = _modules_after(["check", "sim16-wave"])
     assert "check passed" in out
     targets = {m for m in modules if m.startswith("gaitc.targets.") and m.count(".") == 2}
-    assert targets <= {"gaitc.targets._wire", "gaitc.targets.budget", "gaitc.targets.maestro"}  # sim16's protocol
+    assert targets <= {"gaitc.targets._wire", "gaitc.targets.budget", "gaitc.targets.calibration",
+                       "gaitc.targets.maestro"}  # sim16's protocol
     kinds = {m for m in modules if m.startswith("gaitc.kinds.")}
     assert kinds <= {"gaitc.kinds.traveling_wave", "gaitc.kinds.serpenoid"}
     assert not {m for m in modules if m == "rich" or m.startswith(("rich.", "importlib.metadata"))}

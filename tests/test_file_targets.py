@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 
-from gaitc.compiler import compile_gait
-from gaitc.sequence_io import load_sequence
+from gaitc.files.sequence_io import load_sequence
+from gaitc.gait.compiler import compile_gait
 from gaitc.targets import get_target
 
 
@@ -56,7 +56,7 @@ def test_hand_edited_sequences_are_checked(tmp_path):
 def test_write_atomic_leaves_no_temporary_and_normal_mode(tmp_path):
     import os
 
-    from gaitc.fileio import write_atomic
+    from gaitc.files.fileio import write_atomic
 
     target = tmp_path / "out.bin"
     write_atomic(target, b"abc")

@@ -8,11 +8,12 @@ import os
 
 import pytest
 
-from gaitc import plan, source
 from gaitc.errors import InputError
-from gaitc.plan import load_gait
-from gaitc.profile import load_profile
-from gaitc.source import load_yaml_text, parse_json, read_bounded
+from gaitc.files import source
+from gaitc.files.profile import load_profile
+from gaitc.files.source import load_yaml_text, parse_json, read_bounded
+from gaitc.gait import plan
+from gaitc.gait.plan import load_gait
 from tests.helpers import run_cli
 
 GAIT = "gait: g\nkind: traveling-wave\namplitude: 30deg\nwaves: 1\nmotion: {speed: 5 cm/s, duration: 2 s}\n"

@@ -23,7 +23,7 @@ import pytest
 import yaml
 
 from gaitc.targets import get_target
-from gaitc.trajectory import Provenance
+from gaitc.types import Provenance
 from tests.helpers import run_cli
 from tests.test_targets_roundtrip import PROFILES, gait_wave, make_traj, run_maestro_script
 
@@ -235,7 +235,7 @@ def test_print_table_escapes_cells_for_plain_and_rich_output() -> None:
 
 
 def test_csv_header_keeps_every_joint_name_in_its_field(tmp_path: Path) -> None:
-    from gaitc.sequence_io import load_sequence
+    from gaitc.files.sequence_io import load_sequence
 
     names = ["a,b", 'q"z', "x\ny", "plain"]
     p = PROFILES["micro5"]

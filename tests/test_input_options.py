@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from gaitc.compiler import compile_gait
 from gaitc.errors import InputError
+from gaitc.gait.compiler import compile_gait
 from tests.helpers import run_cli, write
 
 SHORT = """\

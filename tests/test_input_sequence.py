@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from gaitc.plan import load_gait, resolve
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
+from gaitc.gait.plan import load_gait, resolve
 from tests.helpers import run_cli, write
 
 # segment 0 is good; segment 1 is the one under test (at line 8 of the file)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gaitc.compiler import compile_gait
+from gaitc.gait.compiler import compile_gait
 from tests.helpers import profile_yaml, write
 
 
@@ -114,7 +114,7 @@ def test_presets_fill_in_the_chapter_values():
 
 
 def test_every_builtin_gait_compiles_on_its_profile():
-    from gaitc import builtin
+    from gaitc.files import builtin
 
     for name in builtin.names("gaits"):
         traj, profile = compile_gait(name)

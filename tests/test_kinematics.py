@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gaitc.dynamics.kinematics import link_frames
 from gaitc.errors import InputError
-from gaitc.kinematics import link_frames
 from tests._dynamics_support import make_profile
 
 

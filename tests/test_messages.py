@@ -63,8 +63,8 @@ def test_emulate_takes_the_fault_as_the_docs_write_it(monkeypatch):
 ])
 def test_a_controller_range_is_said_once_with_its_unit(target, protocol, unit, low, high):
     from gaitc.errors import ViolationError
-    from gaitc.model import Controller, Servo, Ticks
     from gaitc.targets import get_target
+    from gaitc.types import Controller, Servo, Ticks
     from tests.test_targets_roundtrip import make_profile, make_traj
 
     deg = np.pi / 180
@@ -112,7 +112,7 @@ def test_the_stream_summary_counts_query_bytes_as_bytes_and_queries_as_queries(d
 
 @pytest.fixture
 def dxl2():
-    from gaitc.profile import load_profile
+    from gaitc.files.profile import load_profile
 
     return load_profile("dynamixel-x-snake")
 

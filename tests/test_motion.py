@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from gaitc.motion import Motion, curve_parameter, sample_times
+from gaitc.gait.motion import curve_parameter, sample_times
+from gaitc.types import Motion
 
 
 def test_chapter_case_matches_eq31():

@@ -1,6 +1,6 @@
 """Output paths: nothing that stands at the path is destroyed, and the environment's faults are one line.
 
-Through ``gaitc.fileio.write_atomic`` (every command that writes a file uses it) and the CLI:
+Through ``gaitc.files.fileio.write_atomic`` (every command that writes a file uses it) and the CLI:
 a symlink stays a link, a device or FIFO is written in place, an input is never replaced, a folder
 that cannot be written is exit 2 naming the path, temporaries never outlive the write.
 """
@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from gaitc import fileio
 from gaitc.errors import HardwareError, InputError
+from gaitc.files import fileio
 from tests.helpers import run_cli
 
 ROOT = Path(__file__).parents[1]
@@ -323,7 +323,7 @@ def test_a_real_killed_compile_is_cleaned_up(tmp_path: Path) -> None:
     child = subprocess.Popen(
         [sys.executable, "-c",
          "import os, signal, sys\n"
-         "from gaitc import fileio\n"
+         "from gaitc.files import fileio\n"
          "os.fsync = lambda fd: os.kill(os.getpid(), signal.SIGKILL)\n"
          f"fileio.write_atomic({str(tmp_path / 'out.json')!r}, b'partial')\n"],
         cwd=tmp_path)
@@ -341,7 +341,7 @@ def test_a_terminated_write_removes_its_temporary_and_dies_by_the_signal(tmp_pat
     child = subprocess.run(
         [sys.executable, "-c",
          "import os, signal, time\n"
-         "from gaitc import fileio\n"
+         "from gaitc.files import fileio\n"
          f"os.fsync = lambda fd: (os.kill(os.getpid(), signal.{signame}), time.sleep(30))\n"
          f"fileio.write_atomic({str(tmp_path / 'out.json')!r}, b'partial')\n"
          "print('survived')\n"],

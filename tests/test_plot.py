@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gaitc import builtin
+from gaitc.files import builtin
 from tests.helpers import run_cli, write
 
 pytest.importorskip("matplotlib")
@@ -129,7 +129,7 @@ def test_missing_matplotlib_says_how_to_install(tmp_path, monkeypatch):
 
 def test_range_shading_follows_the_calibration(tmp_path):
     """servo = sign * q + offset in [-90, 90] deg: sign -1, offset 10 deg gives q in [-80, 100] deg."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.plot.figures import PlotData, joint_range, make_figure
 
     text = builtin.resolve("chen2007-spatial", "profiles").read_text()
@@ -150,8 +150,8 @@ def test_range_shading_follows_the_calibration(tmp_path):
 def test_torque_panels_draw_the_limit(tmp_path):
     """The dashed lines sit at +-torque_margin x stall_torque of the joint's servo."""
     from gaitc.check.torque import sustained
-    from gaitc.compiler import compile_gait
     from gaitc.dynamics import Environment, estimate
+    from gaitc.gait.compiler import compile_gait
     from gaitc.plot.figures import PlotData, make_figure
 
     traj, prof = compile_gait("linear-rolling", duration=5.0)
@@ -166,7 +166,7 @@ def test_torque_panels_draw_the_limit(tmp_path):
 
 def test_straight_body_lies_flat_on_the_floor():
     """Zero angles: the 16 links of 0.1 m lie along x over 1.6 m, between z = 0 and their height."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.plot.body import body_poses
 
     traj, prof = compile_gait("sim16-wave", overrides={"amplitude": 0.0}, duration=7.0, rate=10.0)
@@ -181,7 +181,7 @@ def test_straight_body_lies_flat_on_the_floor():
 
 def test_rolling_turns_the_back_of_the_links():
     """Linear rolling rolls the body: some time the back stripe of the head link is no longer on top."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.plot.body import body_poses
 
     traj, prof = compile_gait("linear-rolling")

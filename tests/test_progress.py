@@ -116,7 +116,7 @@ def test_the_checks_report_their_progress_in_order():
 
 
 def test_the_stream_bar_is_drawn_in_the_loops_idle_time_on_its_clock():
-    from gaitc.profile import load_profile
+    from gaitc.files.profile import load_profile
     from gaitc.stream import session
     from gaitc.stream.transport import NullTransport
 

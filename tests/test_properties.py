@@ -30,9 +30,8 @@ from hypothesis import HealthCheck, event, given, note, settings
 from hypothesis import strategies as st
 
 from gaitc.cli import main
-from gaitc.model import Profile
 from gaitc.targets import TARGETS, get_target
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 from tests import strategies as gs
 from tests.test_targets_roundtrip import (
     assert_round_trip,
@@ -272,7 +271,7 @@ def test_nothing_written_is_outside_a_servo_range(robots, profile, data):
 def compile_in_process(case: gs.Case, gait: str, robots: str, options: tuple[str, ...]
                        ) -> tuple[Trajectory, Profile]:
     """The trajectory the CLI compiled (its times and rate, to decode timed outputs)."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
 
     kwargs: dict = {"overrides": {}}
     for flag, value in zip(options[::2], options[1::2], strict=True):

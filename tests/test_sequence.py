@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gaitc.compiler import compile_gait
+from gaitc.gait.compiler import compile_gait
 from tests.helpers import write
 
 

@@ -16,10 +16,10 @@ from dataclasses import fields, is_dataclass, replace
 import numpy as np
 import pytest
 
-from gaitc import builtin
-from gaitc.model import Controller, Joint, Link, Profile, Servo, Ticks
-from gaitc.profile import load_profile
-from gaitc.profile_io import profile_document, profile_from_document, profile_hash
+from gaitc.files import builtin
+from gaitc.files.profile import load_profile
+from gaitc.files.profile_io import profile_document, profile_from_document, profile_hash
+from gaitc.types import Controller, Joint, Link, Profile, Servo, Ticks
 from tests.helpers import run_cli, write
 
 SPATIAL = builtin.folder("profiles") / "chen2007-spatial.yaml"
@@ -299,7 +299,7 @@ def test_an_edited_embedded_profile_is_checked_like_a_file(tmp_path):
 @pytest.mark.parametrize("gait, profile", [("curved-rolling", None), ("carpet-wave", None), ("bar-crossing", None),
                                            ("flapping", "dynamixel-x-snake")])
 def test_checking_the_json_gives_the_findings_of_checking_the_gait(tmp_path, gait, profile):
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.targets import get_target
 
     extra = ["--profile", profile] if profile else []
@@ -430,8 +430,8 @@ def test_a_fifo_or_folder_is_refused_without_blocking(tmp_path):
 
 
 def test_reading_back_gives_the_compiled_trajectory(tmp_path):
-    from gaitc.compiler import compile_gait
-    from gaitc.sequence_io import open_sequence
+    from gaitc.files.sequence_io import open_sequence
+    from gaitc.gait.compiler import compile_gait
 
     traj, profile = compile_gait("sim16-wave")
     seq = _compile(tmp_path, "sim16-wave")

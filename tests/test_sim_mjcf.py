@@ -1,4 +1,4 @@
-"""The MJCF export: MuJoCo's bodies sit where gaitc.kinematics puts the links, with the profile's
+"""The MJCF export: MuJoCo's bodies sit where gaitc.dynamics.kinematics puts the links, with the profile's
 masses, boxes, joint axes, servo limits, bars and slope; a missing MuJoCo is a clear exit 2."""
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from gaitc.dynamics.kinematics import link_frames
 from gaitc.errors import InputError
-from gaitc.kinematics import link_frames
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
 from gaitc.sim.mjcf import Bar, PlacedBar, Scene, SimSettings, build_mjcf, joint_gains
 
 mujoco = pytest.importorskip("mujoco")
@@ -211,7 +211,7 @@ def test_cli_plot_writes_a_png(tmp_path) -> None:
 
 
 def test_too_long_a_run_is_refused() -> None:
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.sim.run import simulate
 
     traj, profile = compile_gait("flapping", duration=2000.0)
@@ -235,7 +235,7 @@ def test_a_servo_chattering_at_its_force_limit_is_measured_and_named() -> None:
     """sim16-wave's 3.4 N m servos reach their limit; at 1 ms (implicitfast) a clamped servo loses
     its implicit damping and flips between +-stall every step. The run says so; at 0.25 ms it
     does not chatter."""
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
     from gaitc.sim.run import CHATTER, chatter, simulate
 
     traj, prof = compile_gait("sim16-wave", duration=4.0, overrides={"motion.ramp": "0.4s"})

@@ -17,10 +17,10 @@ import math
 import numpy as np
 import pytest
 
-from gaitc.compiler import compile_gait
+from gaitc.gait.compiler import compile_gait
 from gaitc.sim.mjcf import Bar, SimSettings
 from gaitc.sim.run import simulate
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.types import JointInfo, Provenance, Trajectory
 
 pytest.importorskip("mujoco")
 
@@ -164,7 +164,7 @@ def test_hand_made_sequence_holds_the_head_up_with_m_g_l_over_2() -> None:
     """Any Trajectory drives the model: a slow nod of joint 0 lifts the head link (0.2 kg, 0.14 m)
     while the heavier tail side stays down; once the head is clear of the floor the servo holds
     the head's weight moment about the joint, m g (l/2) cos(q), the hand-computed static torque."""
-    from gaitc.profile import load_profile
+    from gaitc.files.profile import load_profile
 
     profile = load_profile("chen2007-planar")
     t = np.arange(0, 4.0001, 0.02)

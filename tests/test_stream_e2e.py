@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from gaitc.emulate.record import read_record
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
 from tests.helpers import FakeClock, ThreadEmulator, bus_snake_yaml
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs pseudo-terminals")

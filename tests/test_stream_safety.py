@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from gaitc.errors import ViolationError
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
 from gaitc.stream import safety, session
 from tests.helpers import trajectory_of, with_controller
 

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 
 from gaitc.errors import HardwareError
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
 from gaitc.stream import safety, session
 from gaitc.stream.signals import STOP_SIGNALS, Abort, Interrupts, exit_code
 from gaitc.stream.transport import TransportError, WriteCancelled

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from gaitc.errors import ExitCode
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
 from gaitc.stream import safety, session
 from gaitc.stream.progress import Progress
 from gaitc.stream.transport import TransportError

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
 from gaitc.stream import session
 from gaitc.stream.verify import ControllerError, Verifier, bus_exchange
 from tests.helpers import FakeClock, run_cli, trajectory_of, with_controller

@@ -23,10 +23,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gaitc import builtin
-from gaitc.compiler import compile_gait
-from gaitc.fileio import write_atomic
-from gaitc.profile import load_profile
+from gaitc.files import builtin
+from gaitc.files.fileio import write_atomic
+from gaitc.files.profile import load_profile
+from gaitc.gait.compiler import compile_gait
 from gaitc.targets import csv_file, json_file
 from gaitc.targets._floats import rows_text
 from tests.helpers import trajectory_of

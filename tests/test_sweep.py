@@ -118,8 +118,8 @@ def test_parallel_and_serial_runs_give_the_same_rows():
 def test_speed_replaces_the_gaits_frequency():
     """traveling-wave gives motion.frequency; sweeping speed drops it (ds/dt is then the value)."""
     from gaitc.analysis.evaluate import Setup, compile_point
-    from gaitc.plan import load_gait
-    from gaitc.profile import load_profile
+    from gaitc.files.profile import load_profile
+    from gaitc.gait.plan import load_gait
 
     gait = load_gait("traveling-wave")
     prof = load_profile("chen2007-spatial")

@@ -20,8 +20,8 @@ from gaitc.analysis.evaluate import Setup
 from gaitc.analysis.grid import grid, parse_vary
 from gaitc.analysis.runner import run_sweep
 from gaitc.errors import InputError
-from gaitc.plan import load_gait
-from gaitc.profile import load_profile
+from gaitc.files.profile import load_profile
+from gaitc.gait.plan import load_gait
 from tests.helpers import run_cli
 
 WAVE = ["traveling-wave", "--duration", "5"]

@@ -23,8 +23,8 @@ from hypothesis import strategies as st
 from rich.cells import cell_len
 from rich.console import Console
 
-from gaitc.check import render_report, run_checks
-from gaitc.check.render import ORDER, VERDICT_COLUMNS, _joint_cells
+from gaitc.check import run_checks
+from gaitc.cli.check_render import ORDER, VERDICT_COLUMNS, _joint_cells, render_report
 from gaitc.cli.common import load_input
 from gaitc.cli.tables import SHORT, Column, show_table
 

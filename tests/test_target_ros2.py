@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from gaitc.compiler import compile_gait
 from gaitc.errors import ViolationError
+from gaitc.gait.compiler import compile_gait
 from gaitc.targets import get_target
 from gaitc.targets.ros2_trajectory import yaml_float
 from tests.test_targets_roundtrip import DEG, PROFILES, make_traj

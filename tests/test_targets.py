@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 from gaitc.errors import InputError, ViolationError
-from gaitc.model import Controller, Servo, Ticks
 from gaitc.protocols import dynamixel as dxl
 from gaitc.targets import TARGETS, get_target
 from gaitc.targets.budget import line_budget, max_frame_rate
+from gaitc.types import Controller, Servo, Ticks
 from tests.helpers import REFERENCE, with_controller
 from tests.test_targets_roundtrip import DEG, PROFILES, gait_wave, make_profile, make_traj
 
@@ -164,7 +164,7 @@ def test_bytes_per_frame_and_max_rate_match_timing_md(row, n, nbytes, rates):
 
 
 def test_chapter_robot_budget():
-    from gaitc.profile import load_profile
+    from gaitc.files.profile import load_profile
 
     p = load_profile("chen2007-spatial")  # Mini SSC II, 8 servos, 9600 baud
     assert max_frame_rate("mini-ssc", p) == pytest.approx(40.0)

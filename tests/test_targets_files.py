@@ -31,7 +31,7 @@ def test_every_builtin_gait_has_a_golden_case():
 @pytest.mark.parametrize("target", SCRIPT_TARGETS)
 @pytest.mark.parametrize("gait", BUILTIN_GAITS)
 def test_golden(golden, target: str, gait: str) -> None:
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
 
     traj, profile = compile_gait(gait, rate=GOLDEN_RATE)
     t = get_target(target)

@@ -2,7 +2,7 @@
 
 The decoders parse the bytes (or the script, or the C table) from the protocol descriptions in
 shared/reference, with their own CRC-7, CRC-16, checksum and unstuffing code, and turn units back
-into angles with their own formulas. Nothing from gaitc.protocols or gaitc.calibration is used to
+into angles with their own formulas. Nothing from gaitc.protocols or gaitc.targets.calibration is used to
 decode. Decoded angles must be within half a unit of the requested ones (within one unit where a
 range end is not a whole unit and the value was kept inside the range).
 """
@@ -16,9 +16,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gaitc.model import Controller, Joint, Link, Profile, Servo, Ticks
 from gaitc.targets import get_target
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.types import Controller, Joint, JointInfo, Link, Profile, Provenance, Servo, Ticks, Trajectory
 
 DEG = math.pi / 180
 
@@ -436,7 +435,7 @@ BUILTIN = [
 
 @pytest.mark.parametrize(("target", "gait", "profile_name"), BUILTIN)
 def test_round_trip_builtin(target: str, gait: str, profile_name: str) -> None:
-    from gaitc.compiler import compile_gait
+    from gaitc.gait.compiler import compile_gait
 
     traj, p = compile_gait(gait, profile_name)
     if target in ("maestro", "pololu"):

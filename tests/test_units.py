@@ -5,7 +5,7 @@ import math
 import pytest
 
 from gaitc.errors import InputError
-from gaitc.units import parse_quantity
+from gaitc.files.units import parse_quantity
 
 CASES = [
     ("60deg", "angle", math.pi / 3),

@@ -10,7 +10,7 @@
 from __future__ import annotations
 
 from gaitc.errors import InputError, did_you_mean
-from gaitc.model import Profile
+from gaitc.types import Profile
 
 
 def parse_joints(text: str | None, profile: Profile) -> list[int]:

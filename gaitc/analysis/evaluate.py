@@ -17,9 +17,8 @@ from gaitc.errors import InputError
 
 if TYPE_CHECKING:
     from gaitc.check import Report
-    from gaitc.model import Profile
-    from gaitc.plan import GaitFile
-    from gaitc.trajectory import Trajectory
+    from gaitc.gait.plan import GaitFile
+    from gaitc.types import Profile, Trajectory
 
 # keys of `motion` of which a gait gives at most two (speed|frequency, ramp, accel): setting one
 # drops the one it would contradict, so `speed` can vary on a gait written with `frequency`
@@ -117,7 +116,7 @@ def _without_conflicts(doc, overrides: dict[str, object]):
     """
     import copy
 
-    from gaitc.source import Mapping
+    from gaitc.files.source import Mapping
 
     keys = {k.split(".", 1)[1] for k in overrides if k.startswith("motion.")}
     if not keys & {"speed", "frequency", "ramp", "accel"}:
@@ -149,8 +148,8 @@ def _without_conflicts(doc, overrides: dict[str, object]):
 def compile_point(gait_file: GaitFile, profile: Profile, setup: Setup, gait_params: dict[str, float]
                   ) -> Trajectory:
     """The trajectory of ``gait_file`` with ``setup.base`` and ``gait_params`` set."""
-    from gaitc.generate import generate
-    from gaitc.plan import resolve
+    from gaitc.gait.generate import generate
+    from gaitc.gait.plan import resolve
 
     overrides: dict[str, object] = {**setup.base, **gait_params}
     doc = _without_conflicts(gait_file.doc, overrides)
@@ -202,8 +201,8 @@ def evaluate_group(setup: Setup, points: list[tuple[int, dict[str, float], dict[
     An InputError (a value the gait cannot take) becomes the Row's ``error``.
     """
     from gaitc.check import run_checks
-    from gaitc.plan import load_gait
-    from gaitc.profile import load_profile
+    from gaitc.files.profile import load_profile
+    from gaitc.gait.plan import load_gait
 
     gait_file = setup.gait_file or load_gait(setup.gait)
     out: list[tuple[int, Row]] = []
@@ -241,6 +240,6 @@ def _torque_series(traj: Trajectory, profile: Profile, env, setup: Setup) -> dic
 
 
 def _default_profile() -> str:
-    from gaitc.plan import DEFAULT_PROFILE
+    from gaitc.gait.plan import DEFAULT_PROFILE
 
     return DEFAULT_PROFILE

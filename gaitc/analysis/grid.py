@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 
 from gaitc.errors import InputError
-from gaitc.units import UNITS, format_quantity, parse_quantity
+from gaitc.files.units import UNITS, format_quantity, parse_quantity
 
 #: short names people type -> the dotted gait key
 ALIASES: dict[str, str] = {
@@ -33,7 +33,7 @@ ALIASES: dict[str, str] = {
     "K": "waves",
 }
 
-#: dotted gait key -> dimension of its value (gaitc.units)
+#: dotted gait key -> dimension of its value (gaitc.files.units)
 DIMENSIONS: dict[str, str] = {
     "amplitude": "angle",
     "amplitude.pitch": "angle",

@@ -67,7 +67,7 @@ def run_sweep(
     starts, so a key the gait does not have is reported at once; if every point fails to compile the
     first error is raised.
     """
-    from gaitc.plan import load_gait
+    from gaitc.gait.plan import load_gait
 
     workers = default_jobs() if jobs is None else max(1, jobs)
     count = len(grid(axes))

@@ -73,14 +73,14 @@ def score(row: Row, goal: str) -> float:
 
 def round_value(value: float, dimension: str) -> float:
     """``value`` as it will be written (9 significant digits in the unit written)."""
-    from gaitc.units import parse_quantity
+    from gaitc.files.units import parse_quantity
 
     return parse_quantity(value_text(value, dimension), dimension)
 
 
 def value_text(value: float, dimension: str) -> str:
     """The YAML text of a tuned value: degrees for angles, SI units otherwise."""
-    from gaitc.units import SI_NAME
+    from gaitc.files.units import SI_NAME
 
     if dimension == "angle":
         return f"{math.degrees(value):.9g}deg"
@@ -200,7 +200,7 @@ def tuned_document(gait_file, overrides: dict[str, object]):
     """The gait file's mapping with ``overrides`` (dotted keys, YAML-style values) applied, and the
     motion keys they contradict removed (as the sweep does)."""
     from gaitc.analysis.evaluate import _without_conflicts
-    from gaitc.plan import apply_overrides
+    from gaitc.gait.plan import apply_overrides
 
     doc = _without_conflicts(gait_file.doc, overrides)
     return apply_overrides(doc, overrides)

@@ -25,22 +25,20 @@ import numpy as np
 from gaitc.check.budget import Purpose, check_budget, resolve_wire_target
 from gaitc.check.collision import check_collisions
 from gaitc.check.engines import ENGINES, JointTorques, get_engine
-from gaitc.check.findings import Finding, chapter_joint
+from gaitc.check.findings import chapter_joint
 from gaitc.check.limits import Motion, check_limits
-from gaitc.check.render import render_findings, render_report
-from gaitc.check.report import JointSummary, Report, sort_findings
+from gaitc.check.report import sort_findings
 from gaitc.check.torque import check_dynamics
 from gaitc.dynamics.environment import DEFAULT_FRICTION
 from gaitc.errors import InputError
-from gaitc.model import Profile
-from gaitc.trajectory import Trajectory
+from gaitc.types import Finding, JointSummary, Profile, Report, Trajectory
 
 if TYPE_CHECKING:
     from gaitc.dynamics.environment import Environment
-    from gaitc.targets import Target
+    from gaitc.types import Target
 
-__all__ = ["DEFAULT_FRICTION", "ENGINES", "Finding", "JointSummary", "JointTorques", "Report", "render_findings",
-           "render_report", "resolve_environment", "run_checks"]
+__all__ = ["DEFAULT_FRICTION", "ENGINES", "Finding", "JointSummary", "JointTorques", "Report", "resolve_environment",
+           "run_checks"]
 
 FrictionModel = Literal["stick", "chapter"]
 
@@ -98,7 +96,7 @@ def run_checks(
     progress: None or ``tick(done, total)``, called as the checks go: after each of the limits, the
              collisions and the line budget, and through the torques as the engine reports (MuJoCo)
     """
-    from gaitc.kinematics import link_frames
+    from gaitc.dynamics.kinematics import link_frames
 
     _validate(traj, profile, friction_model, window, purpose, engine)
     env, env_source = resolve_environment(traj, env)

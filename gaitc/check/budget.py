@@ -12,10 +12,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from gaitc.check.findings import Finding
 from gaitc.errors import InputError
-from gaitc.model import Profile
-from gaitc.targets import Target, get_target
+from gaitc.targets import get_target
+from gaitc.types import Finding, Profile, Target
 
 Purpose = Literal["file", "wire"]
 

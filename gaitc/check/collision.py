@@ -42,8 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitc.check.findings import Finding
-from gaitc.model import Profile
+from gaitc.types import Clearance, Finding, Profile
 
 TOUCH = 1e-6  # m: overlaps shallower than this are contact, not collision
 _CHUNK = 20_000  # (time, pair) rows per narrow-phase batch: bounds memory to a few MB
@@ -555,15 +554,6 @@ def separations(profile: Profile, R: np.ndarray, p: np.ndarray, gap: int = 2) ->
         value, time = np.where(take, vu, v0), np.where(take, tu, t0)
     first = search.hits[a * N + b]
     return PairResult(pairs, value[a, b], time[a, b].astype(int), np.where(first < T, first, -1))
-
-
-@dataclass(frozen=True)
-class Clearance:
-    """The closest non-adjacent pair over the whole trajectory (links, separation m, time s)."""
-
-    links: tuple[int, int]
-    separation: float
-    time: float
 
 
 def closest(result: PairResult, time: np.ndarray) -> Clearance | None:

@@ -24,14 +24,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gaitc.check.findings import Finding, joint_finding
+from gaitc.check.findings import joint_finding
 from gaitc.errors import InputError, did_you_mean
-from gaitc.model import Profile
-from gaitc.trajectory import Trajectory
+from gaitc.types import Finding, Profile, Trajectory
 
 if TYPE_CHECKING:
     from gaitc.dynamics import Environment
-    from gaitc.kinematics import Frames
+    from gaitc.dynamics.kinematics import Frames
 
 #: The estimator's measured accuracy where it reads low: the lowest ratio of its largest joint's
 #: sustained peak to MuJoCo's 20 ms-smoothed peak over both halves of the fidelity matrix

@@ -14,9 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitc.check.findings import Finding, joint_finding
-from gaitc.model import Profile
-from gaitc.trajectory import Trajectory
+from gaitc.check.findings import joint_finding
+from gaitc.types import Finding, Profile, Trajectory
 
 NEAR_RANGE = math.radians(10.0)  # rad: closer than this to a range end draws a warning
 _REL_TOL = 1e-9

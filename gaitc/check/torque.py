@@ -17,14 +17,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gaitc.check.findings import Finding, joint_finding
-from gaitc.model import Profile
-from gaitc.trajectory import Trajectory
+from gaitc.check.findings import joint_finding
+from gaitc.types import Finding, Profile, Trajectory
 
 if TYPE_CHECKING:
     from gaitc.check.engines import JointTorques
     from gaitc.dynamics import Environment
-    from gaitc.kinematics import Frames
+    from gaitc.dynamics.kinematics import Frames
 
 _ENGINE_LABEL = {"estimator": "the estimator", "mujoco": "MuJoCo"}
 

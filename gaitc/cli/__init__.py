@@ -96,9 +96,9 @@ def main(argv: list[str] | None = None) -> None:
     or written) is exit 2 (3 for a device) with one line, or 141 quietly when the reader of stdout
     has gone; anything else is a bug in gaitc: exit 70.
     """
-    from gaitc import fileio
     from gaitc._heap import keep_freed_memory
     from gaitc.cli.output import std_streams
+    from gaitc.files import fileio
 
     keep_freed_memory()  # the checks' large temporaries: reuse the heap instead of faulting pages in
     fileio.forget_inputs()
@@ -167,7 +167,7 @@ def _stream_failed(stream: str, error: OSError) -> int:
 def _environment_failed(exc: OSError) -> int:
     """An OSError nobody mapped: a path of the user's machine (exit 2, 3 for a device) or the disk."""
     from gaitc.cli.output import printable
-    from gaitc.fileio import environment_error
+    from gaitc.files.fileio import environment_error
 
     if exc.errno == errno.EPIPE:  # stdout without the marking wrapper (in-process callers)
         return _stream_failed("stdout", exc)

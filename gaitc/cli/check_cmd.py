@@ -62,7 +62,7 @@ def command(ctx: click.Context, gait: str, profile: str | None, friction_model: 
     if as_json:
         click.echo(report.to_json())
     else:
-        from gaitc.check import render_report
+        from gaitc.cli.check_render import render_report
         from gaitc.cli.output import console
 
         render_report(report, console())

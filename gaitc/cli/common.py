@@ -5,7 +5,7 @@ the command line wins, and the robot a JSON sequence records wins over GAITC_PRO
 an error naming the variable. ``value_sources`` says where each setting came from.
 
 A command-line value is held to the same rules as a file value and its errors name the option:
-``Quantity`` options check units and limits (``gaitc.limits``, the table the gait schema reads too)
+``Quantity`` options check units and limits (``gaitc.files.limits``, the table the gait schema reads too)
 and report ``--rate: ...``; values that become gait keys (``--set``, ``--rate``, ``--duration``,
 ``--friction``) travel as ``Given`` values carrying ``Location("--set amplitude")`` & co, so that
 every later error about them (unknown key, range, sample count) names the option, never a file
@@ -22,8 +22,8 @@ from typing import Any
 
 import click
 
-from gaitc import limits
 from gaitc.errors import InputError, Location
+from gaitc.files import limits
 
 
 def option_name(param: click.Parameter | None, fallback: str = "option") -> str:
@@ -37,7 +37,7 @@ def option_name(param: click.Parameter | None, fallback: str = "option") -> str:
 class Quantity(click.ParamType):
     """A command-line value with units (``50Hz``, ``20ms``, ``40deg``); bare numbers are SI.
 
-    ``minimum``/``maximum``/``positive`` are checked as for a file value (``gaitc.limits``); an
+    ``minimum``/``maximum``/``positive`` are checked as for a file value (``gaitc.files.limits``); an
     error is ``--OPTION: what is wrong`` (exit 2).
     """
 
@@ -48,8 +48,8 @@ class Quantity(click.ParamType):
         self.limits = {"minimum": minimum, "maximum": maximum, "positive": positive}
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
-        from gaitc.reader import limit_problem
-        from gaitc.units import parse_quantity
+        from gaitc.files.reader import limit_problem
+        from gaitc.files.units import parse_quantity
 
         where = Location(option_name(param, self.name))
         number = parse_quantity(value, self.dimension, where)
@@ -93,7 +93,7 @@ def environment_default(ctx: click.Context, param: click.Parameter, value: str |
     if printable(value) != value or not value.strip():
         raise InputError(f"{printable(value)!r} is not a {param.name} (a control character or only spaces)", where)
     if param.name == "profile":
-        from gaitc import builtin
+        from gaitc.files import builtin
 
         try:
             builtin.resolve(value, "profiles")
@@ -138,12 +138,12 @@ def value_sources(ctx: click.Context, spec: str, overrides: dict[str, object] | 
     ``settings.sources``)."""
     from click.core import ParameterSource
 
-    from gaitc.sequence_io import is_sequence_file
+    from gaitc.files.sequence_io import is_sequence_file
 
     sequence = is_sequence_file(spec)
     doc: Mapping = {}
     if not sequence:
-        from gaitc.plan import load_gait
+        from gaitc.gait.plan import load_gait
 
         doc = load_gait(spec).doc
     motion = doc.get("motion")
@@ -213,7 +213,7 @@ class GaitOptions:
     def overrides(self, *, friction: bool = True) -> dict[str, object]:
         """``--set`` pairs (``parse_overrides``) and ``--friction`` as located gait keys; a key set
         twice (by ``--set`` and by its own option) is refused, never silently chosen."""
-        from gaitc.reader import Given
+        from gaitc.files.reader import Given
 
         values = parse_overrides(self.sets)
         given = {"--rate": self.rate, "--duration": self.duration, "--friction": self.friction}
@@ -236,7 +236,7 @@ class GaitOptions:
 
         ``--friction`` is the floor: for a gait its ``environment.friction``, for a compiled
         sequence the environment it records, changed for this run."""
-        from gaitc.sequence_io import is_sequence_file
+        from gaitc.files.sequence_io import is_sequence_file
 
         sequence = is_sequence_file(spec)
         values = self.overrides(friction=not sequence)
@@ -274,8 +274,8 @@ def gait_options(func: Callable) -> Callable:
 def parse_overrides(pairs: tuple[str, ...] | list[str]) -> dict[str, object]:
     """``KEY=VALUE`` pairs into ``{KEY: Given(value, Location("--set KEY"))}``; each value is read
     as YAML (``0.3``, ``40deg``, ``{pitch: 20deg}``) by the same safe, bounded loader as a file."""
-    from gaitc.reader import Given
-    from gaitc.source import load_yaml_text
+    from gaitc.files.reader import Given
+    from gaitc.files.source import load_yaml_text
 
     out: dict[str, object] = {}
     for pair in pairs:
@@ -291,7 +291,7 @@ def parse_overrides(pairs: tuple[str, ...] | list[str]) -> dict[str, object]:
 
 def plain(overrides: dict[str, object]) -> dict[str, object]:
     """The values of ``parse_overrides`` without their locations."""
-    from gaitc.reader import Given
+    from gaitc.files.reader import Given
 
     return {k: v.value if isinstance(v, Given) else v for k, v in overrides.items()}
 
@@ -311,8 +311,8 @@ def load_input(
     ``--duration``); ``overrides`` those of ``parse_overrides``; ``window`` the ``--window`` to
     check against the gait's length.
     """
-    from gaitc.reader import given
-    from gaitc.sequence_io import is_sequence_file
+    from gaitc.files.reader import given
+    from gaitc.files.sequence_io import is_sequence_file
 
     if is_sequence_file(spec):
         if duration is not None:
@@ -322,7 +322,7 @@ def load_input(
             raise InputError(f"applies to gait files, not to compiled sequences ({spec})", where)
         traj, prof = _load_sequence(spec, profile, rate)
     else:
-        from gaitc.compiler import compile_gait
+        from gaitc.gait.compiler import compile_gait
 
         traj, prof = compile_gait(spec, profile, rate=None if rate is None else given(rate, "--rate"),
                                   duration=None if duration is None else given(duration, "--duration"),
@@ -340,8 +340,8 @@ def _load_sequence(spec: str, profile_spec: str | None, rate: float | None):
     the sequence records; the trajectory's ``meta["profile_mismatch"]`` says what differs, for
     ``stream`` to refuse), else the robot it embeds (or, for an old JSON, the built-in it names)."""
     from gaitc.cli.output import printable
-    from gaitc.profile import load_profile
-    from gaitc.sequence_io import open_sequence
+    from gaitc.files.profile import load_profile
+    from gaitc.files.sequence_io import open_sequence
 
     if profile_spec is not None and records_its_robot(spec) and from_environment("profile"):
         profile_spec = None  # a default never replaces the robot the sequence records
@@ -376,8 +376,8 @@ def check_target(target, traj, profile) -> None:
     """Refuse a target the profile cannot drive (a bus-servo target on a profile without
     ``servo.ticks``, an R/C target without ``servo.pulse`` ...) before any long work: the target
     renders the first two frames, clamped to the servos' ranges, and its own error is raised."""
-    from gaitc.calibration import clamp_angles
-    from gaitc.trajectory import Trajectory
+    from gaitc.targets.calibration import clamp_angles
+    from gaitc.types import Trajectory
 
     head = slice(0, min(traj.samples, 2))
     probe = Trajectory(traj.time[head], clamp_angles(traj.angles[head], profile), traj.joints, traj.rate,

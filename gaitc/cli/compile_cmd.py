@@ -47,10 +47,11 @@ def command(gait: str, profile: str | None, target: str | None, output: str | No
 
     The sequence is checked first; a violation stops the compile (exit 1) unless --force.
     """
-    from gaitc.check import render_findings, run_checks
+    from gaitc.check import run_checks
+    from gaitc.cli.check_render import render_findings
     from gaitc.cli.output import warn
     from gaitc.errors import ExitCode
-    from gaitc.fileio import check_output, write_atomic
+    from gaitc.files.fileio import check_output, write_atomic
 
     tgt = _target_for(target, output)
     traj, prof = gait_opts.load(gait, profile, window=window)
@@ -71,7 +72,7 @@ def command(gait: str, profile: str | None, target: str | None, output: str | No
             raise SystemExit(int(ExitCode.VIOLATION))
         warn(f"--force: writing a sequence that FAILS the check ({len(report.errors)} violation(s)); "
              "angles are clamped to each servo's range")
-        from gaitc.calibration import clamp_to_range
+        from gaitc.targets.calibration import clamp_to_range
 
         traj = clamp_to_range(traj, prof)
     # a streamed target's text goes to the file block by block, never whole in memory

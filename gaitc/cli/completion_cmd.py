@@ -32,14 +32,14 @@ def _items(names, incomplete: str, files: bool = False, helps: dict[str, str] | 
 
 def gaits(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
     """A GAIT|SEQUENCE: the built-in gait names, and files."""
-    from gaitc import builtin
+    from gaitc.files import builtin
 
     return _items(builtin.names("gaits"), incomplete, files=True)
 
 
 def profiles(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
     """A profile: the built-in profile names, and files."""
-    from gaitc import builtin
+    from gaitc.files import builtin
 
     return _items(builtin.names("profiles"), incomplete, files=True)
 

@@ -85,13 +85,13 @@ def command(protocol: str, profile: str | None, record: Path | None, as_json: bo
 
     prof = None
     if profile is not None:
-        from gaitc.profile import load_profile
+        from gaitc.files.profile import load_profile
 
         prof = load_profile(profile)
     if seconds is not None and not 0 < seconds <= MAX_SECONDS:
         raise InputError(f"--seconds: must be more than 0 s and at most {MAX_SECONDS:g} s, got {seconds:g} s")
     if record is not None:
-        from gaitc.fileio import check_output
+        from gaitc.files.fileio import check_output
 
         check_output(record)
     controller = VirtualController(protocol, prof, faults=tuple(Fault.parse(f) for f in faults), model=model)

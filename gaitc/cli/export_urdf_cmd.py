@@ -15,8 +15,8 @@ def command(profile: str, output: str) -> None:
 
     PROFILE is a profile file or a built-in name (`gaitc list profiles`)."""
     from gaitc.cli.output import printable
-    from gaitc.fileio import check_output, write_atomic
-    from gaitc.profile import load_profile
+    from gaitc.files.fileio import check_output, write_atomic
+    from gaitc.files.profile import load_profile
     from gaitc.sim.urdf import build_urdf
 
     prof = load_profile(profile)

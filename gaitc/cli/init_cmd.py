@@ -1,6 +1,6 @@
 """``gaitc init NAME [DIR]``: copy a built-in gait or profile out of the package, to edit.
 
-The copy goes through ``gaitc.fileio.write_atomic(overwrite=False)``: written whole or not at all, and
+The copy goes through ``gaitc.files.fileio.write_atomic(overwrite=False)``: written whole or not at all, and
 never over a file that is already there (exit 2 naming it).
 """
 
@@ -46,7 +46,7 @@ def command(name: str, where: str | None, category: Category | None) -> None:
     from gaitc.cli.output import printable
     from gaitc.cli.show_cmd import find_builtin
     from gaitc.errors import InputError
-    from gaitc.fileio import write_atomic
+    from gaitc.files.fileio import write_atomic
 
     kind, source = find_builtin(name, category)
     out = destination(name, where)

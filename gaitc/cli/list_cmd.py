@@ -11,9 +11,9 @@ import click
 
 
 def _gait_rows() -> list[list[str]]:
-    from gaitc import builtin
     from gaitc.errors import InputError
-    from gaitc.plan import load_gait
+    from gaitc.files import builtin
+    from gaitc.gait.plan import load_gait
 
     rows = []
     for name in builtin.names("gaits"):
@@ -31,8 +31,8 @@ def _gait_rows() -> list[list[str]]:
 
 
 def _profile_rows() -> list[list[str]]:
-    from gaitc import builtin
-    from gaitc.profile import load_profile
+    from gaitc.files import builtin
+    from gaitc.files.profile import load_profile
 
     rows = []
     for name in builtin.names("profiles"):
@@ -75,7 +75,7 @@ def origin(func: object, group: str) -> str:
 
 
 def _folder(kind: str) -> str:
-    from gaitc import builtin
+    from gaitc.files import builtin
 
     return str(builtin.folder(kind))
 

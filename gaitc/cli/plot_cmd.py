@@ -24,7 +24,7 @@ def _what(text: str) -> tuple[str, ...]:
 def _times(text: str | None, count: int, duration: float) -> list[float]:
     """The snapshot times: ``--at`` (s, with units), else ``count`` evenly spread over the gait."""
     from gaitc.errors import InputError
-    from gaitc.units import parse_quantity
+    from gaitc.files.units import parse_quantity
 
     if not text:
         if count < 1:
@@ -87,7 +87,7 @@ def command(gait: str, output: str, what_text: str, at_text: str | None, snapsho
     from pathlib import Path
 
     from gaitc.errors import InputError
-    from gaitc.fileio import check_output
+    from gaitc.files.fileio import check_output
     from gaitc.plot import require_matplotlib
 
     require_matplotlib()

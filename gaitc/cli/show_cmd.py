@@ -19,7 +19,7 @@ CATEGORIES: tuple[Category, ...] = ("gait", "profile")
 
 def builtin_names(category: Category | None = None) -> list[str]:
     """The built-in gait and/or profile names, sorted."""
-    from gaitc import builtin
+    from gaitc.files import builtin
 
     kinds = CATEGORIES if category is None else (category,)
     return sorted({n for c in kinds for n in builtin.names(f"{c}s")})
@@ -28,8 +28,8 @@ def builtin_names(category: Category | None = None) -> list[str]:
 def find_builtin(name: str, category: Category | None = None) -> tuple[Category, Path]:
     """(category, file) of the built-in gait or profile ``name``; an InputError naming the close
     matches otherwise, and when a gait and a profile share the name without ``category``."""
-    from gaitc import builtin
     from gaitc.errors import InputError, did_you_mean
+    from gaitc.files import builtin
 
     kinds = CATEGORIES if category is None else (category,)
     found = [(c, builtin.folder(f"{c}s") / f"{name}.yaml") for c in kinds

@@ -7,7 +7,7 @@ import math
 import click
 
 from gaitc.cli.common import GaitOptions, Quantity, gait_argument, gait_options, profile_option, window_option
-from gaitc.limits import SLOPE
+from gaitc.files.limits import SLOPE
 
 
 def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
@@ -106,7 +106,7 @@ def command(gait: str, profile: str | None, gait_opts: GaitOptions, export: str 
         raise InputError(f"give one --obstacle-distance, or one per --obstacle-height ({len(heights)})")
     require_mujoco()
     traj, prof = gait_opts.load(gait, profile, window=window)
-    from gaitc.fileio import check_output
+    from gaitc.files.fileio import check_output
 
     for path in (export, plot):
         if path:
@@ -128,9 +128,9 @@ def command(gait: str, profile: str | None, gait_opts: GaitOptions, export: str 
 
 def _simulate(traj, prof, settings, bars, toward, export, export_only, limits, estimate, as_json,
               plot) -> None:
+    from gaitc.cli import sim_render as report
     from gaitc.cli.progress import ProgressBar
-    from gaitc.fileio import write_atomic
-    from gaitc.sim import report
+    from gaitc.files.fileio import write_atomic
     from gaitc.sim.run import prepare, run
 
     with ProgressBar("simulating") as bar:

@@ -158,7 +158,8 @@ def _note(message: str) -> None:
 def _check(traj, prof, env, force: bool, as_json: bool):
     """Run the checks for the wire (on ``env``: --friction, else the gait's floor); exit 1 on a
     violation unless ``force``."""
-    from gaitc.check import render_findings, run_checks
+    from gaitc.check import run_checks
+    from gaitc.cli.check_render import render_findings
     from gaitc.errors import ExitCode
 
     report = run_checks(traj, prof, env, purpose="wire")

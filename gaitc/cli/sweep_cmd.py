@@ -20,9 +20,9 @@ def setup_for(gait: str, profile: str | None, gait_opts: GaitOptions, friction_m
     from gaitc.analysis.grid import canonical_key
     from gaitc.cli.common import plain
     from gaitc.errors import InputError
-    from gaitc.plan import DEFAULT_PROFILE, load_gait
-    from gaitc.profile import load_profile
-    from gaitc.sequence_io import is_sequence_file
+    from gaitc.files.profile import load_profile
+    from gaitc.files.sequence_io import is_sequence_file
+    from gaitc.gait.plan import DEFAULT_PROFILE, load_gait
 
     if is_sequence_file(gait):
         raise InputError(f"{gait} is a compiled sequence; sweep and tune vary gait keys, so give a gait file "
@@ -44,8 +44,8 @@ def _refuse_bad_options(gait_file, prof, rate, duration, located: dict, probe: d
     from gaitc.analysis.grid import ENVIRONMENT_KEYS
     from gaitc.cli.common import check_window
     from gaitc.errors import InputError, InputErrors
-    from gaitc.plan import resolve
-    from gaitc.reader import given
+    from gaitc.files.reader import given
+    from gaitc.gait.plan import resolve
 
     values = {**located, **{k: v for k, v in probe.items() if k not in ENVIRONMENT_KEYS}}
     try:
@@ -176,7 +176,7 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         require_distributed()
     axes = [parse_vary(v) for v in varies]
     count = len(grid(axes))
-    from gaitc.fileio import check_output
+    from gaitc.files.fileio import check_output
 
     for path in (csv_path, plot_path):
         if path:
@@ -206,7 +206,7 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
 
         warn(f"{len(bad)} of {len(rows)} points could not be compiled (first: {bad[0].error})")
     if csv_path:
-        from gaitc.fileio import write_atomic
+        from gaitc.files.fileio import write_atomic
 
         write_atomic(csv_path, csv_text(axes, rows, prof).encode())
     if plot_path:

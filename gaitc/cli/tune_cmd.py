@@ -56,7 +56,7 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
     from gaitc.cli.progress import ProgressBar
     from gaitc.cli.sweep_cmd import setup_for
     from gaitc.errors import ExitCode, InputError, Location
-    from gaitc.units import parse_quantity
+    from gaitc.files.units import parse_quantity
 
     key = canonical_key(key_text)
     dimension, lo, hi = parse_interval(within, key)
@@ -69,7 +69,7 @@ def command(gait: str, key_text: str, within: str, goal: str, output: str | None
         raise InputError(f"-o {output}: a tuned gait file is YAML (.yaml)")
     setup, prof = setup_for(gait, profile, gait_opts, friction_model, window, probe={key: lo})
     if output:
-        from gaitc.fileio import check_output
+        from gaitc.files.fileio import check_output
 
         check_output(output)
     if key in setup.base:
@@ -171,9 +171,9 @@ def _write_tuned(gait: str, output: str, result, setup, profile: str | None, rat
     from gaitc.analysis.yamledit import rewrite
     from gaitc.check import run_checks
     from gaitc.errors import GaitcError
-    from gaitc.fileio import write_atomic
-    from gaitc.plan import GaitFile, load_gait
-    from gaitc.source import load_yaml_text
+    from gaitc.files.fileio import write_atomic
+    from gaitc.files.source import load_yaml_text
+    from gaitc.gait.plan import GaitFile, load_gait
 
     gait_file = load_gait(gait)
     overrides: dict[str, object] = dict(setup.base)

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitc.kinematics import Frames
+from gaitc.dynamics.kinematics import Frames
 
 #: m, how far the whole weight sinks a link-length of body into the floor (the floor's stiffness)
 FLOOR_SINK = 1e-4

@@ -2,7 +2,7 @@
 
     estimate(traj, profile, env, friction_model="stick", window=0.02) -> TorqueEstimate
 
-Stages (each in its own module): forward kinematics in the body frame (``gaitc.kinematics``); the
+Stages (each in its own module): forward kinematics in the body frame (``gaitc.dynamics.kinematics``); the
 rigid rest on the floor (``contact``) with every tip replaced by the fall it stands for
 (``tipping``); world motion by finite differences with landing impulses delivered on the new
 supports, and the O(n) Newton-Euler sweeps (``newton_euler``); the normal forces by the servos'
@@ -41,6 +41,7 @@ from gaitc.dynamics.contact import (
     spatial_points,
 )
 from gaitc.dynamics.environment import Environment
+from gaitc.dynamics.kinematics import Frames, link_frames, pitch_frames
 from gaitc.dynamics.newton_euler import (
     angular_velocity,
     deliver,
@@ -57,9 +58,7 @@ from gaitc.dynamics.newton_euler import (
 from gaitc.dynamics.normals import Chain, _pack, split_normals, split_planar
 from gaitc.dynamics.tipping import rock_spatial, settle_planar
 from gaitc.errors import InputError, did_you_mean
-from gaitc.kinematics import Frames, link_frames, pitch_frames
-from gaitc.model import Profile
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 
 FRICTION_MODELS = ("stick", "chapter")
 #: m, below this net displacement the body is taken not to move (energy per distance is infinite)

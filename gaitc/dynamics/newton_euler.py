@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitc.dynamics._vec import cross, dot, mtv, mv
-from gaitc.kinematics import Frames
+from gaitc.dynamics.kinematics import Frames
 
 
 def derivative(x: np.ndarray, dt: float) -> np.ndarray:

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitc.dynamics.contact import PlanarBody, PlanarRest
-from gaitc.kinematics import Frames
+from gaitc.dynamics.kinematics import Frames
 
 #: rad, a rest that turns by more than this from one sample to the next (with its supports
 #: changed) has tipped over

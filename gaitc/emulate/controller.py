@@ -27,7 +27,7 @@ from gaitc.emulate import decoders as d
 from gaitc.errors import InputError, did_you_mean
 
 if TYPE_CHECKING:
-    from gaitc.model import Profile
+    from gaitc.types import Profile
 
 PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
 UNITS = {"maestro": "qus", "pololu": "qus", "mini-ssc": "ssc", "ssc32": "us", "dynamixel2": "ticks",
@@ -128,7 +128,7 @@ def _ssc_limits(profile: Profile, joint: object) -> tuple[float, float]:
     raw = profile.controller.options.get("ssc_pulse")
     if raw is None:
         return 0.0, 254.0
-    from gaitc.units import parse_quantity
+    from gaitc.files.units import parse_quantity
 
     p0, p254 = (parse_quantity(v, "pulse") for v in raw)
     pulse = joint.servo.pulse  # type: ignore[attr-defined]

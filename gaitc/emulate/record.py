@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 
 from gaitc.emulate.controller import VirtualController
-from gaitc.fileio import write_atomic
+from gaitc.files.fileio import write_atomic
 from gaitc.targets._text import ascii_printable
 
 

@@ -8,35 +8,10 @@ packages add kinds through the ``gaitc.kinds`` entry-point group.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
 from gaitc.registry import Registry
+from gaitc.types import Kind
 
-if TYPE_CHECKING:
-    import numpy as np
-
-    from gaitc.model import Profile
-    from gaitc.plan import Segment
-    from gaitc.trajectory import Axis
-
-
-@dataclass(frozen=True)
-class Kind:
-    """A gait kind.
-
-    planes:  the joint planes it drives (joints in other planes hold their offset)
-    phase:   whether ``phase`` (the yaw wave's shift) means anything for it
-    presets: named parameter sets (raw YAML values, e.g. {"amplitude": "pi/18", "waves": 1})
-    """
-
-    name: str
-    description: str
-    planes: tuple[Axis, ...]
-    angles: Callable[[Segment, Profile, np.ndarray], np.ndarray]
-    phase: bool = False
-    presets: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
+__all__ = ["BUILTIN", "KINDS", "Kind", "register"]  # Kind and register: the names an outside plug-in imports
 
 
 #: built-in kind name -> the module that registers it (imported only when that name is used)

@@ -13,9 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.model import Profile
-from gaitc.plan import Segment
-from gaitc.trajectory import Axis
+from gaitc.types import Axis, Profile, Segment
 
 
 def plane_wave(s: np.ndarray, segment: Segment, axis: Axis, index: np.ndarray, traveling: bool) -> np.ndarray:

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.kinds import Kind, register
+from gaitc.kinds import register
 from gaitc.kinds.serpenoid import serpenoid_angles
-from gaitc.model import Profile
-from gaitc.plan import Segment
+from gaitc.types import Kind, Profile, Segment
 
 
 def angles(segment: Segment, profile: Profile, s: np.ndarray) -> np.ndarray:

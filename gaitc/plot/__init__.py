@@ -39,7 +39,7 @@ def save_figure(fig: Any, path: str, dpi: float) -> None:
     import io
     from pathlib import Path
 
-    from gaitc.fileio import write_atomic
+    from gaitc.files.fileio import write_atomic
 
     suffix = Path(path).suffix.lower().lstrip(".")
     formats = ("png", "svg", "pdf")

@@ -17,9 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from gaitc.model import Profile
 from gaitc.plot.body import VIEWS, body_poses, silhouettes
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 
 
 def frame_indices(traj: Trajectory, fps: float, max_frames: int) -> tuple[np.ndarray, float]:
@@ -82,7 +81,7 @@ def animate(traj: Trajectory, profile: Profile, path: str, *, fps: float = 15.0,
     from matplotlib.figure import Figure
     from PIL import Image
 
-    from gaitc.fileio import write_atomic
+    from gaitc.files.fileio import write_atomic
 
     idx, play_fps = frame_indices(traj, fps, max_frames)
     poses = body_poses(traj, profile, idx, world=world)

@@ -13,8 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitc.model import Profile
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 
 
 @dataclass(frozen=True)

@@ -19,9 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from gaitc.model import Profile
 from gaitc.plot.body import Poses, silhouettes
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 
 WIDTH = 10.0  # inches, default figure width
 DPI = 100.0

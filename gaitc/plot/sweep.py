@@ -22,7 +22,7 @@ from gaitc.errors import InputError
 def _axis_values(axis: Axis) -> tuple[np.ndarray, str]:
     """Values in the unit people read (degrees for angles) and the axis label."""
     v = np.asarray(axis.values, dtype=float)
-    from gaitc.units import SI_NAME
+    from gaitc.files.units import SI_NAME
 
     if axis.dimension == "angle":
         return np.degrees(v), f"{axis.name} (deg)"

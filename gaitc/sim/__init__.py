@@ -1,9 +1,9 @@
 """Physics check of a gait in MuJoCo (the optional ``sim`` extra: ``pip install 'gaitc[sim]'``).
 
 ``mjcf`` writes an MJCF model of a profile (one box body per link, hinge joints on the profile's
-axes with the conventions of ``gaitc.kinematics``, position servos limited to their stall torque,
+axes with the conventions of ``gaitc.dynamics.kinematics``, position servos limited to their stall torque,
 a floor, bars and a slope); ``run`` drives that model along a compiled trajectory and measures
-what the robot actually did; ``report`` renders the result as tables or JSON.
+what the robot actually did (``gaitc.cli.sim_render`` shows the result as tables or JSON).
 
 MuJoCo is imported lazily, only by the functions that need it, so that the rest of gaitc (and
 ``gaitc --help``) works without it.

@@ -1,6 +1,6 @@
 """An MJCF model of a profile: the robot as MuJoCo sees it, plus floor, bars and slope.
 
-Kinematic conventions are those of ``gaitc.kinematics``: link ``k`` (head first) has its frame at
+Kinematic conventions are those of ``gaitc.dynamics.kinematics``: link ``k`` (head first) has its frame at
 its head end ``p[k]``, x toward the head, y to the robot's left, z up when the body lies flat; it
 spans ``p[k] .. p[k+1] = p[k] - length * x``. Joint ``j`` sits at ``p[j+1]`` between link ``j``
 (parent) and link ``j+1`` (child); a pitch joint turns about the link y axis, a yaw joint about
@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitc.errors import InputError
-from gaitc.model import Profile
+from gaitc.types import Profile
 
 DEFAULT_FRICTION = 0.3  # floor mu when neither the gait file nor --friction gives one (as gaitc check)
 INTEGRATORS = ("implicitfast", "implicit", "Euler", "RK4")

@@ -28,9 +28,8 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
+from gaitc.dynamics.kinematics import link_frames
 from gaitc.errors import InputError
-from gaitc.kinematics import link_frames
-from gaitc.model import Profile
 from gaitc.sim import require_mujoco
 from gaitc.sim.mjcf import (
     DEFAULT_FRICTION,
@@ -42,7 +41,7 @@ from gaitc.sim.mjcf import (
     joint_gains,
     joint_ranges,
 )
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 
 SIDES = ("auto", "forward", "backward", "left", "right")
 _SIDE_VECTORS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}

@@ -1,6 +1,6 @@
 """A URDF model of a profile: the chain gaitc checks, for RViz, robot_state_publisher and ros2_control.
 
-Same kinematics as the MJCF export (``gaitc.sim.mjcf``, conventions of ``gaitc.kinematics``): link
+Same kinematics as the MJCF export (``gaitc.sim.mjcf``, conventions of ``gaitc.dynamics.kinematics``): link
 ``k`` (head first) has its frame at its head end, x toward the head, y left, z up when flat; joint
 ``j`` is a revolute joint whose origin is ``(-length of link j, 0, 0)`` in link ``j``'s frame, turning
 about y (pitch) or z (yaw). Each link has one box (the profile's ``size``, full edge lengths, as
@@ -17,7 +17,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 from gaitc.errors import InputError
-from gaitc.model import Profile
+from gaitc.types import Profile
 
 
 def _num(x: float) -> str:

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from gaitc.model import Profile
+from gaitc.types import Profile
 
 SPEED_FRACTION = 0.5  # "slowly": half of each servo's max_speed at the peak of the move
 BUS_PROTOCOLS = ("dynamixel2", "dynamixel1")  # bus servos that answer every write with a status packet

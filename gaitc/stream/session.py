@@ -23,14 +23,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from gaitc.errors import ExitCode, HardwareError, InputError, ViolationError
-from gaitc.model import Profile
 from gaitc.stream import safety
 from gaitc.stream.progress import Progress
 from gaitc.stream.schedule import Scheduler, Stopped, max_rate
 from gaitc.stream.signals import Abort, Interrupts, exit_code
 from gaitc.stream.transport import TransportError, WriteCancelled
 from gaitc.stream.verify import INTERVAL, ControllerError, StatusReader, Verifier, bus_exchange, supported
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 
 __all__ = ["Interrupts", "Plan", "Result", "build_plan", "check_line_budget", "run_stream", "stream_profile"]
 
@@ -99,7 +98,7 @@ class Plan:
 def build_plan(traj: Trajectory, profile: Profile, *, loops: int = 1, force: bool = False,
                start_pose: np.ndarray | None = None, start_from: str = "home") -> Plan:
     """Plan the whole stream of ``traj`` (angles (T, J) rad) for ``profile`` (controller as streamed)."""
-    from gaitc import calibration
+    from gaitc.targets import calibration
 
     if len(traj.joints) != len(profile.joints):
         raise InputError(f"the sequence has {len(traj.joints)} joints, profile {profile.name} has "
@@ -159,7 +158,7 @@ def replan(plan: Plan, start_pose: np.ndarray, start_from: str) -> Plan:
 
 def _guard_units(units: np.ndarray, profile: Profile, unit: str) -> None:
     """Last line of defence: every value inside the unit span of its servo's range."""
-    from gaitc import calibration
+    from gaitc.targets import calibration
 
     m = calibration.unit_map(profile, unit)
     bad = (units < m.lo_int) | (units > m.hi_int)
@@ -211,8 +210,8 @@ class Result:
 
 def read_start_pose(transport: object, profile: Profile) -> np.ndarray | None:
     """Bus servos: their Present Position as joint angles (J,) rad, or None if any does not answer."""
-    from gaitc import calibration
     from gaitc.protocols import dynamixel as dxl
+    from gaitc.targets import calibration
 
     protocol = profile.controller.protocol
     ticks = []

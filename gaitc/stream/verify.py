@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass, field
 
 from gaitc.errors import HardwareError
-from gaitc.model import Profile
+from gaitc.types import Profile
 
 SUPPORTED = ("maestro", "pololu", "dynamixel2", "dynamixel1")
 INTERVAL = 0.2  # s between queries

@@ -11,59 +11,10 @@ stream of all frames.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
-
 from gaitc.registry import Registry
+from gaitc.types import Target
 
-if TYPE_CHECKING:
-    import numpy as np
-
-    from gaitc.model import Profile
-    from gaitc.trajectory import Trajectory
-
-
-@dataclass(frozen=True)
-class Target:
-    """One output format.
-
-    name:        registry name (``--target``, ``--protocol``)
-    kind:        ``file`` (a script or data file) or ``wire`` (bytes for a serial controller)
-    suffix:      default file suffix
-    unit:        the unit it speaks: rad, us, qus (quarter-us), ssc (0-254), ticks
-    description: one line for ``gaitc list targets``
-    render:      (trajectory, profile) -> the whole file or byte stream
-    stream:      optional (trajectory, profile) -> the same bytes as an iterator of chunks, produced
-                 block by block (written to the file as they come, without the whole text in memory)
-    encode_frame: wire only: (units row (J,) ints in ``unit``, profile) -> bytes of one frame
-    bytes_per_frame: wire only: (profile) -> bytes one frame of all joints takes on the line
-    to_units:    wire only: (angles (T, J) rad, profile) -> (T, J) ints in ``unit``
-    stream_checked: a target that records the check (json): (trajectory, profile, the check's summary
-                 or None for not checked) -> its chunks (``output`` passes the summary)
-    """
-
-    name: str
-    kind: Literal["file", "wire"]
-    suffix: str
-    unit: str
-    description: str
-    render: Callable[[Trajectory, Profile], bytes]
-    encode_frame: Callable[[np.ndarray, Profile], bytes] | None = None
-    bytes_per_frame: Callable[[Profile], int] | None = None
-    to_units: Callable[[np.ndarray, Profile], np.ndarray] | None = None
-    stream: Callable[[Trajectory, Profile], Iterator[bytes]] | None = None
-    stream_checked: Callable[[Trajectory, Profile, Mapping[str, Any] | None], Iterator[bytes]] | None = None
-
-    def output(self, traj: Trajectory, profile: Profile,
-               check: Mapping[str, Any] | None = None) -> bytes | Iterator[bytes]:
-        """What the target writes: its chunks where it streams, else the whole bytes. ``check``
-        (``Report.summary()``, None: not checked) goes into the targets that record it."""
-        if self.stream_checked is not None:
-            return self.stream_checked(traj, profile, check)
-        if self.stream is not None:
-            return self.stream(traj, profile)
-        return self.render(traj, profile)
+__all__ = ["BUILTIN", "TARGETS", "Target", "get_target", "register"]  # Target, register: for outside plug-ins
 
 
 #: built-in target name -> the module that registers it (imported only when that name is used)

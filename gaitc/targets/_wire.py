@@ -14,11 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from gaitc import calibration
 from gaitc.errors import InputError, Location
-from gaitc.model import Profile
-from gaitc.targets import Target
-from gaitc.trajectory import Trajectory
+from gaitc.targets import calibration
+from gaitc.types import Profile, Target, Trajectory
 
 Limits = Callable[[Profile], "tuple[Any, Any] | None"]
 

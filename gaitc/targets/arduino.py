@@ -19,13 +19,11 @@ import re
 
 import numpy as np
 
-from gaitc import calibration
 from gaitc.errors import InputError, Location
-from gaitc.model import Profile
-from gaitc.targets import Target, register
+from gaitc.targets import calibration, register
 from gaitc.targets._text import ascii_printable
 from gaitc.targets._wire import for_target
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Target, Trajectory
 
 MAX_TABLE_BYTES = 32767
 START_MS = 1000

@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from gaitc.errors import InputError
-from gaitc.model import Profile
-from gaitc.targets import Target, get_target
+from gaitc.targets import get_target
+from gaitc.types import Profile, Target
 
 BITS_PER_BYTE = 10  # 8N1: start + 8 data + stop
 

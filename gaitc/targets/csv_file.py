@@ -12,9 +12,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from gaitc.model import Profile
-from gaitc.targets import Target, register
-from gaitc.trajectory import Trajectory
+from gaitc.targets import register
+from gaitc.types import Profile, Target, Trajectory
 
 BLOCK_VALUES = 32_768  # floats formatted at a time
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.model import Profile
 from gaitc.protocols import dynamixel as dxl
 from gaitc.targets import register
 from gaitc.targets._wire import channels, check_row, wire_target
+from gaitc.types import Profile
 
 MAX_GOAL = 1023
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.model import Profile
 from gaitc.protocols import dynamixel as dxl
 from gaitc.targets import register
 from gaitc.targets._wire import channels, check_row, wire_target
+from gaitc.types import Profile
 
 
 def encode_frame(units_row: np.ndarray, profile: Profile) -> bytes:

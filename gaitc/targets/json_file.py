@@ -7,7 +7,7 @@
      "check": {the summary of findings}, "environment": {"friction", "slope"}}
 
 ``robot`` is the profile the sequence was compiled for, written as a profile document that the
-profile loader reads back to the same Profile (``gaitc.profile_io``), so the file carries its robot.
+profile loader reads back to the same Profile (``gaitc.files.profile_io``), so the file carries its robot.
 The text is ``json.dumps(document, separators=(",", ":"))`` and a newline, byte for byte; the
 ``time`` and ``angles`` arrays are written block by block (``gaitc.targets._floats``: Python's
 ``repr`` of every float, formatted in numpy), so the whole text is never held in memory.
@@ -21,9 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from gaitc.model import Profile
-from gaitc.targets import Target, register
-from gaitc.trajectory import Trajectory
+from gaitc.targets import register
+from gaitc.types import Profile, Target, Trajectory
 
 FORMAT = "gaitc-trajectory/1"
 BLOCK_VALUES = 32_768  # floats formatted at a time (the formatter's arrays stay in the CPU's cache)
@@ -35,7 +34,7 @@ NOT_CHECKED = {"ok": None, "note": "not checked"}
 def document(traj: Trajectory, profile: Profile, check: Mapping[str, Any] | None = None) -> dict:
     """The JSON document, with ``time`` and ``angles`` as the trajectory's arrays (not lists);
     ``check`` is the check's summary (None: not checked)."""
-    from gaitc.profile_io import profile_document, profile_hash
+    from gaitc.files.profile_io import profile_document, profile_hash
 
     p = traj.provenance
     gait = {"name": p.gait, "hash": p.gait_hash, "source": p.source}

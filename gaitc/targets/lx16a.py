@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc import calibration
-from gaitc.model import Profile
 from gaitc.protocols import lx16a as proto
-from gaitc.targets import register
+from gaitc.targets import calibration, register
 from gaitc.targets._wire import channels, check_row, frame_period_ms, wire_target
+from gaitc.types import Profile
 
 
 def encode_frame(units_row: np.ndarray, profile: Profile, *, period_ms: float | None = None) -> bytes:

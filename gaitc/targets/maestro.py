@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.errors import InputError, Location
-from gaitc.model import Profile
 from gaitc.protocols import maestro as proto
 from gaitc.targets import register
 from gaitc.targets._wire import channels, check_row, wire_target
+from gaitc.types import Profile
 
 MAX_QUS = 0x3FFF
 

@@ -20,16 +20,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitc import calibration
 from gaitc.errors import InputError, Location
-from gaitc.model import Profile
 from gaitc.protocols import maestro as proto
 from gaitc.protocols.maestro_script import ScriptError, compiled_size
-from gaitc.targets import Target, register
+from gaitc.targets import calibration, register
 from gaitc.targets._text import ascii_printable
 from gaitc.targets._wire import for_target
 from gaitc.targets.maestro import MAX_QUS, maestro_channels, model
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Target, Trajectory
 
 MICRO_CHANNELS = proto.MODELS["micro6"]
 LABELS = {"micro6": "Micro Maestro 6", "mini12": "Mini Maestro 12", "mini18": "Mini Maestro 18",

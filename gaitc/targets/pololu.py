@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.errors import InputError, Location
-from gaitc.model import Profile
 from gaitc.targets import register
 from gaitc.targets._wire import wire_target
 from gaitc.targets.maestro import encode, frame_bytes, limits
+from gaitc.types import Profile
 
 
 def device(profile: Profile) -> int:

@@ -21,9 +21,8 @@ import json
 
 import numpy as np
 
-from gaitc.model import Profile
-from gaitc.targets import Target, register
-from gaitc.trajectory import Trajectory
+from gaitc.targets import register
+from gaitc.types import Profile, Target, Trajectory
 
 NS_PER_S = 10**9
 
@@ -59,7 +58,7 @@ def _floats(row: np.ndarray) -> str:
 
 def render(traj: Trajectory, profile: Profile) -> bytes:
     """The whole trajectory as one JointTrajectory message in YAML."""
-    from gaitc.calibration import check_range
+    from gaitc.targets.calibration import check_range
 
     if len(profile.joints) != len(traj.joints):
         raise ValueError(f"trajectory has {len(traj.joints)} joints, profile {len(profile.joints)}")

@@ -13,11 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc import calibration
-from gaitc.model import Profile
 from gaitc.protocols import ssc32 as proto
-from gaitc.targets import register
+from gaitc.targets import calibration, register
 from gaitc.targets._wire import channels, check_row, frame_period_ms, wire_target
+from gaitc.types import Profile
 
 
 def _time_ms(profile: Profile, period_ms: float | None) -> int:

@@ -9,10 +9,9 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from gaitc.check.findings import Finding
-from gaitc.check.report import Report
 from gaitc.cli.output import markup, printable
 from gaitc.cli.tables import Cell, Column, show_table
+from gaitc.types import Finding, Report
 
 if TYPE_CHECKING:
     from rich.console import Console

@@ -36,8 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitc.errors import InputError, Location, ViolationError
-from gaitc.model import Profile
-from gaitc.trajectory import Trajectory
+from gaitc.types import Profile, Trajectory
 
 UNITS: tuple[str, ...] = ("us", "qus", "ssc", "ticks")
 ROUNDING = "nearest, ties away from zero"
@@ -157,7 +156,7 @@ def ssc_pulse(profile: Profile) -> tuple[float, float] | None:
     if not isinstance(raw, (list, tuple)) or len(raw) != 2:
         raise InputError("expected [pulse at position 0, pulse at position 254], e.g. [1000 us, 2000 us]",
                          where)
-    from gaitc.units import parse_quantity
+    from gaitc.files.units import parse_quantity
 
     p0, p254 = (parse_quantity(v, "pulse", where) for v in raw)
     if p0 == p254:

@@ -24,7 +24,7 @@ from pathlib import Path
 import yaml
 
 from gaitc.errors import InputError, Location
-from gaitc.fileio import note_input
+from gaitc.files.fileio import note_input
 
 MAX_FILE_BYTES = 256_000  # a gait or profile file (the built-in ones are 1-3 kB; PyYAML reads ~50 kB/s at worst)
 MAX_NODES = 100_000  # values in one document, aliases expanded (a 255-link profile has about 5,000)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitc.errors import InputError
-from gaitc.model import Profile
+from gaitc.types import Profile
 
 #: index of the rotation axis in a link frame, per joint axis name
 AXIS_INDEX = {"pitch": 1, "yaw": 2}

@@ -1,6 +1,6 @@
 """Load a robot profile (YAML, DESIGN section 3) into a checked, frozen ``Profile``.
 
-Schema (values carry units; see ``gaitc.units``)::
+Schema (values carry units; see ``gaitc.files.units``)::
 
     profile: NAME
     description: one line
@@ -29,11 +29,11 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from gaitc import builtin
 from gaitc.errors import InputError, Location, did_you_mean
-from gaitc.model import Controller, Joint, Link, Profile, Servo, Ticks
-from gaitc.reader import Reader
-from gaitc.source import Mapping, Sequence, read_yaml
+from gaitc.files import builtin
+from gaitc.files.reader import Reader
+from gaitc.files.source import Mapping, Sequence, read_yaml
+from gaitc.types import Controller, Joint, Link, Profile, Servo, Ticks
 
 MAX_LINKS = 255  # channels and bus IDs 0-253 wire at most 254 joints
 MAX_TICKS_PER_TURN = 2.0**24  # bus-servo resolutions are 1024..4096 (a 24-bit encoder at most)
@@ -321,7 +321,7 @@ def _ssc_overlap(top: Reader, controller: Controller, joints: tuple[Joint, ...])
     raw = controller.options.get("ssc_pulse")
     if raw is None:
         return
-    from gaitc.units import parse_quantity
+    from gaitc.files.units import parse_quantity
 
     p0, p254 = (parse_quantity(v, "pulse") for v in raw)
     outside = [j.name for j in joints if j.servo.pulse is not None

@@ -1,10 +1,10 @@
 """A Profile written out as a profile document, so that a compiled sequence can carry its robot.
 
-``profile_document`` gives the mapping of a profile file (the schema of ``gaitc.profile``) that
+``profile_document`` gives the mapping of a profile file (the schema of ``gaitc.files.profile``) that
 describes the frozen Profile exactly: every link listed with its size and three inertia moments,
 every joint's servo in full, calibration, home and controller, numbers in SI (pulse widths with
 their ``us`` unit, which the schema requires). Read back through the same validating loader
-(``gaitc.profile.parse_profile``) it gives a Profile equal to the original, floats bit for bit
+(``gaitc.files.profile.parse_profile``) it gives a Profile equal to the original, floats bit for bit
 (JSON writes the shortest repr of a float, which reads back to the same float).
 
 ``profile_hash`` is the robot's identity: a hash of that document without its free text
@@ -21,8 +21,8 @@ import math
 from dataclasses import fields
 
 from gaitc.errors import InputError, Location
-from gaitc.model import Profile, Servo
-from gaitc.source import Mapping, Sequence
+from gaitc.files.source import Mapping, Sequence
+from gaitc.types import Profile, Servo
 
 _FREE_TEXT = ("description", "notes")
 
@@ -135,7 +135,7 @@ def document_mapping(value: object, file: str, path: str) -> object:
 def profile_from_document(doc: object, file: str, path: str) -> Profile:
     """The Profile described by plain JSON data ``doc`` (found at key ``path`` of ``file``), read and
     checked by the profile loader exactly as a profile file is."""
-    from gaitc.profile import parse_profile
+    from gaitc.files.profile import parse_profile
 
     tree = document_mapping(doc, file, path)
     if not isinstance(tree, Mapping):

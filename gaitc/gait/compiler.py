@@ -4,12 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from gaitc.generate import generate
-from gaitc.model import Profile
-from gaitc.plan import DEFAULT_PROFILE, load_gait, resolve
-from gaitc.profile import load_profile
-from gaitc.reader import Given
-from gaitc.trajectory import Trajectory
+from gaitc.files.profile import load_profile
+from gaitc.files.reader import Given
+from gaitc.gait.generate import generate
+from gaitc.gait.plan import DEFAULT_PROFILE, load_gait, resolve
+from gaitc.types import Profile, Trajectory
 
 
 def compile_gait(

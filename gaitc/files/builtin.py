@@ -11,7 +11,7 @@ from pathlib import Path
 
 from gaitc.errors import InputError, Location, did_you_mean
 
-_PACKAGE = Path(__file__).resolve().parent
+_PACKAGE = Path(__file__).resolve().parent.parent  # gaitc/ (this module is gaitc/files/builtin.py)
 
 
 def folder(kind: str) -> Path:

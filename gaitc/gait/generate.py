@@ -8,11 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitc.gait.motion import curve_parameter, sample_times
 from gaitc.kinds import KINDS
-from gaitc.model import Profile
-from gaitc.motion import curve_parameter, sample_times
-from gaitc.plan import Plan, Segment
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.types import JointInfo, Plan, Profile, Provenance, Segment, Trajectory
 
 
 def segment_angles(segment: Segment, profile: Profile, rate: float) -> tuple[np.ndarray, np.ndarray]:

@@ -27,10 +27,9 @@ from pathlib import Path
 import numpy as np
 
 from gaitc.errors import InputError, Location
-from gaitc.model import Profile
-from gaitc.plan import _environment, refuse_oversize
-from gaitc.source import Mapping, decode_text, parse_json, read_bounded
-from gaitc.trajectory import JointInfo, Provenance, Trajectory
+from gaitc.files.source import Mapping, decode_text, parse_json, read_bounded
+from gaitc.gait.plan import _environment, refuse_oversize
+from gaitc.types import JointInfo, Profile, Provenance, Trajectory
 
 FORMAT = "gaitc-trajectory/1"
 MAX_BYTES = 256_000_000  # about 12 M values: more than the check can take on any profile (plan.MAX_CHECK_BYTES)
@@ -118,7 +117,7 @@ def read_sequence(path: str | Path) -> SequenceFile:
 def choose_profile(seq: SequenceFile, explicit: Profile | None, spec: str | None = None
                    ) -> tuple[Profile, list[str], str | None]:
     """(profile, notes, mismatch) for ``seq``; an InputError when no robot can be known."""
-    from gaitc.profile_io import profile_hash
+    from gaitc.files.profile_io import profile_hash
 
     notes: list[str] = []
     where = Location(seq.file, key="robot")
@@ -158,8 +157,8 @@ def _given(profile: Profile, spec: str | None) -> str:
 
 def _named_builtin(seq: SequenceFile, where: Location) -> Profile:
     """The built-in profile an old JSON sequence (no ``robot``) names, if its recorded hash matches."""
-    from gaitc import builtin
-    from gaitc.profile import load_profile
+    from gaitc.files import builtin
+    from gaitc.files.profile import load_profile
 
     old = "it does not embed its robot (the `robot` key)"
     if not seq.profile_name:
@@ -205,7 +204,7 @@ def trajectory(seq: SequenceFile, profile: Profile) -> Trajectory:
 
 
 def _from_json(data: bytes, file: str, digest: str) -> SequenceFile:
-    from gaitc.reader import Reader
+    from gaitc.files.reader import Reader
 
     doc = parse_json(data, file)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
@@ -237,7 +236,7 @@ def _from_json(data: bytes, file: str, digest: str) -> SequenceFile:
     r.raise_errors()
     robot = None
     if robot_reader is not None:
-        from gaitc.profile_io import profile_from_document
+        from gaitc.files.profile_io import profile_from_document
 
         robot = profile_from_document(doc["robot"]["document"], file, "robot.document")
         robot = replace(robot, source=f"{file} (robot)", digest=profile_hash or robot_hash)
@@ -258,7 +257,7 @@ def _from_json(data: bytes, file: str, digest: str) -> SequenceFile:
 def _top_mapping(doc: dict, file: str) -> Mapping:
     """The top level as a located Mapping: small values converted for the Reader, the sample
     arrays left as they are (they are checked by ``_vector``/``_matrix``)."""
-    from gaitc.profile_io import document_mapping
+    from gaitc.files.profile_io import document_mapping
 
     top = Mapping()
     top.location = Location(file)

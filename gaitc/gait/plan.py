@@ -29,16 +29,15 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
-from gaitc import builtin, limits
 from gaitc.errors import InputError, Location
+from gaitc.files import builtin, limits
+from gaitc.files.reader import Given, Reader, given
+from gaitc.files.source import Mapping, read_yaml
 from gaitc.kinds import KINDS
-from gaitc.model import Profile
-from gaitc.motion import Motion
-from gaitc.reader import Given, Reader, given
-from gaitc.source import Mapping, read_yaml
+from gaitc.types import Motion, Plan, Profile, Segment
 
 MAX_SAMPLES = 2_000_000  # samples in one trajectory (11 h at 50 Hz)
 MAX_CHECK_BYTES = 4 * 2**30  # memory the check of one trajectory may take
@@ -53,44 +52,6 @@ DEFAULT_BLEND = 1.0
 _SEGMENT_KEYS = ("kind", "preset", "amplitude", "waves", "phase", "direction", "n", "offset", "motion")
 _TOP_KEYS = ("gait", "description", "profile", "rate", "environment", "counter_example")
 _MOTION_KEYS = ("speed", "frequency", "duration", "ramp", "accel")
-
-
-@dataclass(frozen=True)
-class Segment:
-    """One gait segment in SI units. Per-plane values are dicts keyed 'pitch'/'yaw'."""
-
-    kind: str
-    amplitude: dict
-    waves: float
-    phase: float
-    n: dict
-    offset: dict
-    motion: Motion
-    length: float  # body length L, m
-    label: str = ""
-
-
-@dataclass(frozen=True)
-class Plan:
-    """A resolved gait: its segments in order, for one profile, at one sample rate."""
-
-    gait: str
-    description: str
-    segments: tuple[Segment, ...]
-    rate: float
-    blend: float
-    environment: dict
-    counter_example: str | None
-    source: str
-    digest: str
-    is_sequence: bool = False
-    meta: dict = field(default_factory=dict)
-    notes: tuple[str, ...] = ()  # what reading changed for the user to know (ramps shrunk to fit)
-
-    @property
-    def duration(self) -> float:
-        """Seconds from the first sample to the last: the segments and the blends between them."""
-        return sum(s.motion.duration for s in self.segments) + self.blend * max(len(self.segments) - 1, 0)
 
 
 @dataclass(frozen=True)
@@ -502,7 +463,7 @@ def _fitted_ramp(mr: Reader, ramp: float, duration: float) -> tuple[float, float
     its ``use:`` gait): the ramps keep the share of the duration they had. None when the ramps
     (``ramp``/``accel``) were written where the duration was (both on the command line, or both in
     one file), or had no room in the duration they were written with either."""
-    from gaitc.units import parse_quantity
+    from gaitc.files.units import parse_quantity
 
     def origin(where: Location) -> str:
         return "options" if not where.line else where.file  # an option's Location has no line

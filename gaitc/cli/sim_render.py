@@ -111,7 +111,7 @@ def plot(result: SimResult, path: str) -> None:
 
     import numpy as np
 
-    from gaitc.fileio import write_atomic
+    from gaitc.files.fileio import write_atomic
 
     fig, (ax_path, ax_tau) = plt.subplots(1, 2, figsize=(13, 5.5))
     links = result.links_path

@@ -19,7 +19,7 @@ import re
 from gaitc.errors import InputError, Location, did_you_mean
 
 _KGF = 9.80665
-MAX_MAGNITUDE = 1e15  # the largest number read or returned (gaitc.source.MAX_NUMBER for plain numbers)
+MAX_MAGNITUDE = 1e15  # the largest number read or returned (gaitc.files.source.MAX_NUMBER for plain numbers)
 MAX_TEXT = 64  # characters in one quantity ("-2.5e-3 kg cm^2" is 15)
 
 # dimension -> unit spelling -> factor to SI

@@ -12,8 +12,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 from gaitc.errors import InputError, InputErrors, Location, did_you_mean
-from gaitc.source import Mapping, Sequence
-from gaitc.units import SI_NAME, format_quantity, parse_quantity
+from gaitc.files.source import Mapping, Sequence
+from gaitc.files.units import SI_NAME, format_quantity, parse_quantity
 
 
 @dataclass(frozen=True)

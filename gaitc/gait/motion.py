@@ -8,28 +8,9 @@ ramp of 0 is constant speed. The chapter's case is a = 0.0625 m/s^2, T = 32 s, r
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-
-@dataclass(frozen=True)
-class Motion:
-    """cruise: |ds/dt| at cruise, m/s; duration, ramp: s; sign: +1 forward (s increases), -1 backward."""
-
-    cruise: float
-    duration: float
-    ramp: float
-    sign: int = 1
-
-    @property
-    def accel(self) -> float:
-        return self.cruise / self.ramp if self.ramp > 0 else float("inf")
-
-    @property
-    def travel(self) -> float:
-        """Total |s| covered, m."""
-        return self.cruise * (self.duration - self.ramp)
+from gaitc.types import Motion
 
 
 def sample_times(duration: float, rate: float) -> np.ndarray:
