@@ -112,10 +112,6 @@ class Axis:
             return f"{value:.6g}"
         return format_quantity(value, self.dimension)
 
-    @property
-    def is_environment(self) -> bool:
-        return self.key in ENVIRONMENT_KEYS
-
 
 def _parse(text: str, dimension: str, what: str, spec: str) -> float:
     try:

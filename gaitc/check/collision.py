@@ -112,16 +112,6 @@ def box_separation(
     return np.maximum(face, _edges(C, absC, t, ha, hb))
 
 
-def link_boxes(profile: Profile, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Box centres (T, N, 3) and half extents (N, 3) of the links.
-
-    p: (T, N+1, 3) joint points, head tip first, link k spanning p[k]..p[k+1].
-    """
-    centres = 0.5 * (p[:, :-1] + p[:, 1:])
-    half = 0.5 * np.array([link.size for link in profile.links], dtype=float)
-    return centres, half
-
-
 @dataclass(frozen=True)
 class PairResult:
     """Separation of every tested link pair over the whole trajectory.
@@ -150,7 +140,7 @@ class _Boxes:
         self.block = min(_STEPS, T)  # time steps per block of the broad phase
         Tp = -(-T // self.block) * self.block
         self.pt = pt = np.ascontiguousarray(p.transpose(2, 0, 1))  # (3, T, N+1)
-        # centres as link_boxes gives them, per coordinate: (3, T N)
+        # link centres (the midpoints of their joint points), per coordinate: (3, T N)
         c = pt[:, :, :-1] + pt[:, :, 1:]
         c *= 0.5
         self.c = c.reshape(3, T * N)

@@ -621,8 +621,7 @@ class Dxl1Framer(_HeaderLenFramer):
     """``FF FF ID LEN INST PARAM... CHK`` with LEN = params + 2.
 
     Instruction packets -> ``instruction`` (``id``, ``inst``, ``name``, ``params``). A status packet
-    looks the same on the wire (its INST position holds the error byte); a host parses replies with
-    ``as_status``.
+    looks the same on the wire (its INST position holds the error byte).
     """
 
     sync = 0xFF
@@ -637,11 +636,6 @@ class Dxl1Framer(_HeaderLenFramer):
              "params": raw[5:-1]},
             raw,
         )
-
-    @staticmethod
-    def as_status(pkt: Packet) -> Packet:
-        return Packet("status", {"id": pkt.data["id"], "error": pkt.data["inst"],
-                                 "params": pkt.data["params"]}, pkt.raw)
 
 
 # --------------------------------------------------------------------------------------------------

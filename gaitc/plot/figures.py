@@ -23,7 +23,6 @@ from gaitc.plot.body import Poses, silhouettes
 from gaitc.types import Profile, Trajectory
 
 WIDTH = 10.0  # inches, default figure width
-DPI = 100.0
 _PANEL_H = 1.15  # inches per row of joint panels
 
 

@@ -302,10 +302,6 @@ def sync_write_goal_position1(items: Sequence[tuple[int, int]]) -> bytes:
     return sync_write1_values(AX_GOAL_POSITION, AX_GOAL_SIZE, items)
 
 
-def status1(dxl_id: int, error: int = 0, params: bytes = b"") -> bytes:
-    return packet1(dxl_id, error, params)
-
-
 def packet1_length(buffer: bytes) -> int | None:
     """Total length of the Protocol 1.0 packet at the start of ``buffer`` (None until 4 bytes)."""
     if len(buffer) < 4:

@@ -240,7 +240,6 @@ class _Model:
                 name = mj.mj_id2name(self.m, mj.mjtObj.mjOBJ_GEOM, g) or ""
                 role[g] = -2 - int(name[3:]) if name.startswith("bar") else -1
         self.role = role
-        self.total_mass = float(sum(link.mass for link in profile.links))
         mj.mj_resetDataKeyframe(self.m, self.d, 0)
         mj.mj_forward(self.m, self.d)
 

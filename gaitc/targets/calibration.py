@@ -39,7 +39,6 @@ from gaitc.errors import InputError, Location, ViolationError
 from gaitc.types import Profile, Trajectory
 
 UNITS: tuple[str, ...] = ("us", "qus", "ssc", "ticks")
-ROUNDING = "nearest, ties away from zero"
 ANGLE_TOLERANCE = 1e-9  # rad
 SSC_MAX = 254
 
