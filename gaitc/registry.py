@@ -4,7 +4,12 @@ A registry knows its built-ins as names and module paths, so looking one up impo
 and nothing else (``gaitc check`` of a gait imports one kind and its controller's one target, not
 all of them). Outside packages add entries through an entry-point group without touching gaitc;
 the group is scanned (``importlib.metadata``, itself ~30 ms to import) only when a name is not built
-in, or when every name is asked for. Each plugin module calls ``register`` on import.
+in, or when every name is asked for.
+
+A built-in module defines its entry as a module-level ``KIND`` or ``TARGET`` and imports neither this
+module nor its package's face: the registry takes the attribute when it imports the module, so the
+tables below name the built-ins without an import cycle (``tests/test_layering.py``). An outside
+plug-in calls ``gaitc.kinds.register`` / ``gaitc.targets.register`` when its entry point loads it.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from collections.abc import Iterator, Mapping
 from typing import Generic, TypeVar
 
 from gaitc.errors import InputError, did_you_mean
+from gaitc.types import Kind, Target
 
 T = TypeVar("T")
 
@@ -21,12 +27,14 @@ T = TypeVar("T")
 class Registry(Generic[T]):
     """Plugins of one sort, found by name.
 
-    builtin: name -> module that registers it on import (checked by the tests against the modules).
+    builtin: name -> module that defines it as its ``attribute`` (or registers it on import); checked by
+    the tests against the modules.
     """
 
-    def __init__(self, what: str, builtin: Mapping[str, str], entry_point_group: str) -> None:
+    def __init__(self, what: str, builtin: Mapping[str, str], entry_point_group: str, attribute: str = "") -> None:
         self.what = what
         self._builtin = dict(builtin)
+        self._attribute = attribute
         self._group = entry_point_group
         self._items: dict[str, T] = {}
         self._loaded = False  # the entry-point group has been scanned
@@ -45,8 +53,11 @@ class Registry(Generic[T]):
         if module is None:
             return None
         if name not in self._items:
-            importlib.import_module(module)
-        if name not in self._items:  # the table above and the module disagree: a bug in gaitc
+            loaded = importlib.import_module(module)
+            item = getattr(loaded, self._attribute, None) if self._attribute else None
+            if item is not None and getattr(item, "name", None) == name and name not in self._items:
+                self._items[name] = item
+        if name not in self._items:  # the table and the module disagree: a bug in gaitc
             raise RuntimeError(f"module {module} did not register the built-in {self.what} {name!r}")
         return self._items[name]
 
@@ -101,3 +112,31 @@ class Registry(Generic[T]):
             self._builtin_item(name)
         self._scan()
         return iter(sorted(self._items.items()))
+
+
+#: built-in kind name -> the module whose ``KIND`` it is (imported only when that name is used)
+KIND_MODULES: dict[str, str] = {
+    "traveling-wave": "gaitc.kinds.traveling_wave",
+    "serpentine": "gaitc.kinds.serpentine",
+    "sidewinding": "gaitc.kinds.sidewinding",
+    "lateral-rolling": "gaitc.kinds.lateral_rolling",
+}
+
+#: built-in target name -> the module whose ``TARGET`` it is (imported only when that name is used)
+TARGET_MODULES: dict[str, str] = {
+    "csv": "gaitc.targets.csv_file",
+    "json": "gaitc.targets.json_file",
+    "maestro-script": "gaitc.targets.maestro_script",
+    "ssc32": "gaitc.targets.ssc32",
+    "maestro": "gaitc.targets.maestro",
+    "pololu": "gaitc.targets.pololu",
+    "mini-ssc": "gaitc.targets.mini_ssc",
+    "dynamixel2": "gaitc.targets.dynamixel2",
+    "dynamixel1": "gaitc.targets.dynamixel1",
+    "lx16a": "gaitc.targets.lx16a",
+    "arduino": "gaitc.targets.arduino",
+    "ros2-trajectory": "gaitc.targets.ros2_trajectory",
+}
+
+KINDS: Registry[Kind] = Registry("gait kind", KIND_MODULES, "gaitc.kinds", "KIND")
+TARGETS: Registry[Target] = Registry("target", TARGET_MODULES, "gaitc.targets", "TARGET")

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from gaitc.files import builtin
-from gaitc.files.profile import load_profile
-from gaitc.files.profile_io import profile_document, profile_from_document, profile_hash
+from gaitc.files.profile import load_profile, profile_from_document
+from gaitc.files.profile_io import profile_document, profile_hash
 from gaitc.types import Controller, Joint, Link, Profile, Servo, Ticks
 from tests.helpers import run_cli, write
 

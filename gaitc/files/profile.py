@@ -273,7 +273,7 @@ def _controller(top: Reader, n: int) -> Controller | None:
         return None
     protocol = r.string("protocol", required=True) or "mini-ssc"
     if r.has("protocol"):
-        from gaitc.targets import TARGETS
+        from gaitc.registry import TARGETS
 
         known = TARGETS.find(protocol)  # imports that one target, not all of them
         if known is None or known.kind != "wire":
@@ -331,3 +331,14 @@ def _ssc_overlap(top: Reader, controller: Controller, joints: tuple[Joint, ...])
         top.error(f"ssc_pulse [{p0:g} us, {p254:g} us] does not meet the pulse range of joint(s) "
                   f"{', '.join(outside[:4])}: no Mini SSC position could drive them",
                   where=options.where("ssc_pulse"))
+
+
+def profile_from_document(doc: object, file: str, path: str) -> Profile:
+    """The Profile described by plain JSON data ``doc`` (found at key ``path`` of ``file``), read and
+    checked by the profile loader exactly as a profile file is."""
+    from gaitc.files.profile_io import document_mapping
+
+    tree = document_mapping(doc, file, path)
+    if not isinstance(tree, Mapping):
+        raise InputError("expected a profile document (a mapping of profile keys)", Location(file, key=path))
+    return parse_profile(tree)

@@ -4,8 +4,10 @@
 describes the frozen Profile exactly: every link listed with its size and three inertia moments,
 every joint's servo in full, calibration, home and controller, numbers in SI (pulse widths with
 their ``us`` unit, which the schema requires). Read back through the same validating loader
-(``gaitc.files.profile.parse_profile``) it gives a Profile equal to the original, floats bit for bit
-(JSON writes the shortest repr of a float, which reads back to the same float).
+(``gaitc.files.profile.profile_from_document``, which takes ``document_mapping``'s located tree) it
+gives a Profile equal to the original, floats bit for bit (JSON writes the shortest repr of a float,
+which reads back to the same float). This module reads no profile itself, so a target that embeds the
+robot (json) does not reach the loader and, through it, the registry of targets.
 
 ``profile_hash`` is the robot's identity: a hash of that document without its free text
 (``description``, ``notes``), so the same robot written in two files (other comments, units,
@@ -132,12 +134,3 @@ def document_mapping(value: object, file: str, path: str) -> object:
     return value
 
 
-def profile_from_document(doc: object, file: str, path: str) -> Profile:
-    """The Profile described by plain JSON data ``doc`` (found at key ``path`` of ``file``), read and
-    checked by the profile loader exactly as a profile file is."""
-    from gaitc.files.profile import parse_profile
-
-    tree = document_mapping(doc, file, path)
-    if not isinstance(tree, Mapping):
-        raise InputError("expected a profile document (a mapping of profile keys)", Location(file, key=path))
-    return parse_profile(tree)

@@ -236,7 +236,7 @@ def _from_json(data: bytes, file: str, digest: str) -> SequenceFile:
     r.raise_errors()
     robot = None
     if robot_reader is not None:
-        from gaitc.files.profile_io import profile_from_document
+        from gaitc.files.profile import profile_from_document
 
         robot = profile_from_document(doc["robot"]["document"], file, "robot.document")
         robot = replace(robot, source=f"{file} (robot)", digest=profile_hash or robot_hash)

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.kinds import register
 from gaitc.kinds.serpenoid import serpenoid_angles
 from gaitc.types import Kind, Profile, Segment
 
@@ -25,13 +24,11 @@ def angles(segment: Segment, profile: Profile, s: np.ndarray) -> np.ndarray:
     return serpenoid_angles(segment, profile, s, ("pitch", "yaw"), traveling=False)
 
 
-KIND = register(
-    Kind(
-        name="lateral-rolling",
-        description="Lateral rolling, eq. 34: presets flapping, linear-rolling, curved-rolling",
-        planes=("pitch", "yaw"),
-        angles=angles,
-        phase=True,
-        presets=PRESETS,
-    )
+KIND = Kind(
+    name="lateral-rolling",
+    description="Lateral rolling, eq. 34: presets flapping, linear-rolling, curved-rolling",
+    planes=("pitch", "yaw"),
+    angles=angles,
+    phase=True,
+    presets=PRESETS,
 )

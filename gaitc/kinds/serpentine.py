@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.kinds import register
 from gaitc.kinds.serpenoid import serpenoid_angles
 from gaitc.types import Kind, Profile, Segment
 
@@ -14,11 +13,9 @@ def angles(segment: Segment, profile: Profile, s: np.ndarray) -> np.ndarray:
     return serpenoid_angles(segment, profile, s, ("yaw",), traveling=True)
 
 
-KIND = register(
-    Kind(
-        name="serpentine",
-        description="Serpentine: the serpenoid wave in the ground (yaw) plane, eq. 33 (needs wheels)",
-        planes=("yaw",),
-        angles=angles,
-    )
+KIND = Kind(
+    name="serpentine",
+    description="Serpentine: the serpenoid wave in the ground (yaw) plane, eq. 33 (needs wheels)",
+    planes=("yaw",),
+    angles=angles,
 )

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.kinds import register
 from gaitc.kinds.serpenoid import serpenoid_angles
 from gaitc.types import Kind, Profile, Segment
 
@@ -14,12 +13,10 @@ def angles(segment: Segment, profile: Profile, s: np.ndarray) -> np.ndarray:
     return serpenoid_angles(segment, profile, s, ("pitch", "yaw"), traveling=True)
 
 
-KIND = register(
-    Kind(
-        name="sidewinding",
-        description="Sidewinding: traveling waves in pitch and yaw shifted by phase, eq. 33",
-        planes=("pitch", "yaw"),
-        angles=angles,
-        phase=True,
-    )
+KIND = Kind(
+    name="sidewinding",
+    description="Sidewinding: traveling waves in pitch and yaw shifted by phase, eq. 33",
+    planes=("pitch", "yaw"),
+    angles=angles,
+    phase=True,
 )

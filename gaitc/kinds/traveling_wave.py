@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitc.kinds import register
 from gaitc.kinds.serpenoid import serpenoid_angles
 from gaitc.types import Kind, Profile, Segment
 
@@ -14,11 +13,9 @@ def angles(segment: Segment, profile: Profile, s: np.ndarray) -> np.ndarray:
     return serpenoid_angles(segment, profile, s, ("pitch",), traveling=True)
 
 
-KIND = register(
-    Kind(
-        name="traveling-wave",
-        description="Traveling wave in the vertical (pitch) plane, eq. 33 (chapter section 3)",
-        planes=("pitch",),
-        angles=angles,
-    )
+KIND = Kind(
+    name="traveling-wave",
+    description="Traveling wave in the vertical (pitch) plane, eq. 33 (chapter section 3)",
+    planes=("pitch",),
+    angles=angles,
 )

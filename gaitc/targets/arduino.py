@@ -20,7 +20,7 @@ import re
 import numpy as np
 
 from gaitc.errors import InputError, Location
-from gaitc.targets import calibration, register
+from gaitc.targets import calibration
 from gaitc.targets._text import ascii_printable
 from gaitc.targets._wire import for_target
 from gaitc.types import Profile, Target, Trajectory
@@ -179,8 +179,8 @@ def render(traj: Trajectory, profile: Profile) -> bytes:
     return "\n".join(out).encode("ascii", "replace")
 
 
-TARGET = register(Target(
+TARGET = Target(
     name="arduino", kind="file", suffix=".h", unit="us",
     description="Arduino C header: frames as a PROGMEM table (pulse us) plus a Servo-library player sketch",
     render=render,
-))
+)

@@ -12,7 +12,6 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from gaitc.targets import register
 from gaitc.types import Profile, Target, Trajectory
 
 BLOCK_VALUES = 32_768  # floats formatted at a time
@@ -42,6 +41,6 @@ def render(traj: Trajectory, profile: Profile) -> bytes:
     return b"".join(stream(traj, profile))
 
 
-TARGET = register(Target(name="csv", kind="file", suffix=".csv", unit="rad",
-                         description="The compiled sequence as CSV: time_s,<joint>_rad,...", render=render,
-                         stream=stream))
+TARGET = Target(name="csv", kind="file", suffix=".csv", unit="rad",
+                description="The compiled sequence as CSV: time_s,<joint>_rad,...", render=render,
+                stream=stream)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.protocols import dynamixel as dxl
-from gaitc.targets import register
 from gaitc.targets._wire import channels, check_row, wire_target
 from gaitc.types import Profile
 
@@ -33,7 +32,7 @@ def limits(profile: Profile) -> tuple[int, int]:
     return 0, MAX_GOAL
 
 
-TARGET = register(wire_target(
+TARGET = wire_target(
     "dynamixel1", "ticks", "ROBOTIS Dynamixel Protocol 1.0 Sync Write of Goal Position (AX-12 style)",
     encode_frame, bytes_per_frame, limits, "the AX-12 goal positions",
-))
+)

@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.protocols import dynamixel as dxl
-from gaitc.targets import register
 from gaitc.targets._wire import channels, check_row, wire_target
 from gaitc.types import Profile
 
@@ -30,7 +29,7 @@ def bytes_per_frame(profile: Profile) -> int:
     return 14 + (6 if negative else 5) * n
 
 
-TARGET = register(wire_target(
+TARGET = wire_target(
     "dynamixel2", "ticks", "ROBOTIS Dynamixel Protocol 2.0 Sync Write of Goal Position (X series)",
     encode_frame, bytes_per_frame,
-))
+)

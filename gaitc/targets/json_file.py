@@ -21,7 +21,6 @@ from typing import Any
 
 import numpy as np
 
-from gaitc.targets import register
 from gaitc.types import Profile, Target, Trajectory
 
 FORMAT = "gaitc-trajectory/1"
@@ -97,6 +96,6 @@ def render(traj: Trajectory, profile: Profile, check: Mapping[str, Any] | None =
     return b"".join(stream(traj, profile, check))
 
 
-TARGET = register(Target(name="json", kind="file", suffix=".json", unit="rad",
-                         description="The compiled sequence as JSON (gaitc-trajectory/1)", render=render,
-                         stream=stream, stream_checked=stream))
+TARGET = Target(name="json", kind="file", suffix=".json", unit="rad",
+                description="The compiled sequence as JSON (gaitc-trajectory/1)", render=render,
+                stream=stream, stream_checked=stream)

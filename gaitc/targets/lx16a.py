@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.protocols import lx16a as proto
-from gaitc.targets import calibration, register
+from gaitc.targets import calibration
 from gaitc.targets._wire import channels, check_row, frame_period_ms, wire_target
 from gaitc.types import Profile
 
@@ -33,7 +33,7 @@ def limits(profile: Profile) -> tuple[int, int]:
     return 0, proto.MAX_POSITION
 
 
-TARGET = register(wire_target(
+TARGET = wire_target(
     "lx16a", "ticks", "Hiwonder LX-16A bus servos, MOVE_TIME_WRITE per servo",
     encode_frame, bytes_per_frame, limits, "the LX-16A positions", timed=True,
-))
+)

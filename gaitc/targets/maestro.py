@@ -14,7 +14,6 @@ import numpy as np
 
 from gaitc.errors import InputError, Location
 from gaitc.protocols import maestro as proto
-from gaitc.targets import register
 from gaitc.targets._wire import channels, check_row, wire_target
 from gaitc.types import Profile
 
@@ -86,7 +85,7 @@ def limits(profile: Profile) -> tuple[int, int]:
     return 1, MAX_QUS  # 0 would switch the pulses off
 
 
-TARGET = register(wire_target(
+TARGET = wire_target(
     "maestro", "qus", "Pololu Maestro compact protocol (Set Multiple Targets on Mini Maestros)",
     encode_frame, bytes_per_frame, limits, "the Maestro's 14-bit targets",
-))
+)

@@ -23,7 +23,7 @@ import numpy as np
 from gaitc.errors import InputError, Location
 from gaitc.protocols import maestro as proto
 from gaitc.protocols.maestro_script import ScriptError, compiled_size
-from gaitc.targets import calibration, register
+from gaitc.targets import calibration
 from gaitc.targets._text import ascii_printable
 from gaitc.targets._wire import for_target
 from gaitc.targets.maestro import MAX_QUS, maestro_channels, model
@@ -182,8 +182,8 @@ def render(traj: Trajectory, profile: Profile) -> bytes:
     return script.text.encode("ascii")
 
 
-TARGET = register(Target(
+TARGET = Target(
     name="maestro-script", kind="file", suffix=".txt", unit="qus",
     description="Pololu Maestro script playing the sequence from the Maestro's memory (Micro 1 KB, Mini 8 KB)",
     render=render,
-))
+)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.protocols import minissc
-from gaitc.targets import register
 from gaitc.targets._wire import channels, check_row, wire_target
 from gaitc.types import Profile
 
@@ -27,7 +26,7 @@ def bytes_per_frame(profile: Profile) -> int:
     return minissc.BYTES_PER_SERVO * len(profile.joints)
 
 
-TARGET = register(wire_target(
+TARGET = wire_target(
     "mini-ssc", "ssc", "Scott Edwards Mini SSC II (FF servo position), the chapter's 8-servo controller",
     encode_frame, bytes_per_frame,
-))
+)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.errors import InputError, Location
-from gaitc.targets import register
 from gaitc.targets._wire import wire_target
 from gaitc.targets.maestro import encode, frame_bytes, limits
 from gaitc.types import Profile
@@ -36,7 +35,7 @@ def bytes_per_frame(profile: Profile) -> int:
     return frame_bytes(profile, True, "pololu")
 
 
-TARGET = register(wire_target(
+TARGET = wire_target(
     "pololu", "qus", "Pololu Maestro, Pololu protocol with device number (daisy-chain safe)",
     encode_frame, bytes_per_frame, limits, "the Maestro's 14-bit targets",
-))
+)

@@ -21,7 +21,6 @@ import json
 
 import numpy as np
 
-from gaitc.targets import register
 from gaitc.types import Profile, Target, Trajectory
 
 NS_PER_S = 10**9
@@ -75,6 +74,6 @@ def render(traj: Trajectory, profile: Profile) -> bytes:
     return ("\n".join(lines) + "\n").encode()
 
 
-TARGET = register(Target(name="ros2-trajectory", kind="file", suffix=".yaml", unit="rad",
-                         description="ROS 2 trajectory_msgs/msg/JointTrajectory as YAML (joint angles, "
-                                     "velocities)", render=render))
+TARGET = Target(name="ros2-trajectory", kind="file", suffix=".yaml", unit="rad",
+                description="ROS 2 trajectory_msgs/msg/JointTrajectory as YAML (joint angles, "
+                            "velocities)", render=render)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitc.protocols import ssc32 as proto
-from gaitc.targets import calibration, register
+from gaitc.targets import calibration
 from gaitc.targets._wire import channels, check_row, frame_period_ms, wire_target
 from gaitc.types import Profile
 
@@ -47,7 +47,7 @@ def limits(profile: Profile) -> tuple[int, int]:
     return proto.MIN_PULSE, proto.MAX_PULSE
 
 
-TARGET = register(wire_target(
+TARGET = wire_target(
     "ssc32", "us", "Lynxmotion SSC-32 command lines, one timed group move per frame (file and wire)",
     encode_frame, bytes_per_frame, limits, "the SSC-32's pulse range", timed=True, suffix=".txt",
-))
+)
