@@ -10,7 +10,6 @@ bottom of the import graph (tests/test_layering.py), so any module may import it
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
@@ -465,6 +464,8 @@ class Report:
 
     def to_json(self, indent: int | None = 2) -> str:
         """The report as one JSON object (the output of ``gaitc check --json``)."""
+        import json  # only --json needs it
+
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
 
 

@@ -144,7 +144,7 @@ def test_check_imports_one_kind_one_target_and_neither_rich_nor_metadata():
     kinds = {m for m in modules if m.startswith("gaitc.kinds.")}
     assert kinds <= {"gaitc.kinds.traveling_wave", "gaitc.kinds.serpenoid"}
     assert not {m for m in modules if m == "rich" or m.startswith(("rich.", "importlib.metadata"))}
-    assert not modules & {"statistics", "secrets", "difflib"}  # each a few ms to import, none needed here
+    assert not modules & {"statistics", "secrets", "difflib", "json", "csv"}  # each ms to import, none needed here
 
 
 def test_help_imports_no_command_and_no_numpy():

@@ -15,11 +15,9 @@ Every value is checked where it stands: errors name the file and the key path (J
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import io
 import itertools
-import json
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -354,11 +352,15 @@ def _kind(value: object) -> str:
         return "null"
     if isinstance(value, float) and not math.isfinite(value):
         return repr(value)
+    import json  # json and csv are imported where a sequence is read: a gait's check needs neither
+
     text = json.dumps(value)
     return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _from_csv(data: bytes, file: str, digest: str) -> SequenceFile:
+    import csv
+
     text = decode_text(data, file)
     reader = csv.reader(io.StringIO(text, newline=""))
     try:
