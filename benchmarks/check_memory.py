@@ -1,11 +1,11 @@
-"""Peak memory of `gaitc check` per sample, beside the model gaitc.gait.plan refuses oversized gaits by.
+"""Peak memory of `gaitc check` per sample, beside the model gaitc.files.limits refuses oversized gaits by.
 
     python benchmarks/check_memory.py [--quick]
 
 Runs `gaitc check` in a fresh process at two durations per body and prints the peak RSS of each,
-the measured bytes per sample (the slope between the two) and what ``plan.check_bytes`` assumes
+the measured bytes per sample (the slope between the two) and what ``limits.check_bytes`` assumes
 for one sample. The model must not be below the measurement by much: a gait it accepts must fit in
-``plan.MAX_CHECK_BYTES``. Spatial bodies grow about as links^3 per sample, planar ones as links.
+``limits.MAX_CHECK_BYTES``. Spatial bodies grow about as links^3 per sample, planar ones as links.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from gaitc.files import limits  # noqa: E402
 from gaitc.files.profile import load_profile  # noqa: E402
-from gaitc.gait import plan  # noqa: E402
 
 
 def _body(base: str, links: int, planar: bool, folder: Path) -> Path:
@@ -65,10 +65,10 @@ def main() -> None:
             rss = [_peak_rss(["check", gait, "--profile", str(path), "--rate", str(rate), "--duration", str(d)])
                    for d in (short, long)]
             measured = (rss[1] - rss[0]) / ((long - short) * rate)
-            model = plan.check_bytes(1, load_profile(path))
+            model = limits.check_bytes(1, load_profile(path))
             kind = "planar" if planar else "spatial"
             print(f"| {kind} ({base}) | {links} | {measured:,.0f} | {model:,.0f} | {model / measured:.2f} |")
-    print(f"\nlimits: {plan.MAX_SAMPLES:,} samples, {plan.MAX_CHECK_BYTES / 2**30:g} GiB of check memory")
+    print(f"\nlimits: {limits.MAX_SAMPLES:,} samples, {limits.MAX_CHECK_BYTES / 2**30:g} GiB of check memory")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ import os
 import pytest
 
 from gaitc.errors import InputError
-from gaitc.files import source
+from gaitc.files import limits, source
 from gaitc.files.profile import load_profile
 from gaitc.files.source import load_yaml_text, parse_json, read_bounded
 from gaitc.gait import plan
@@ -184,15 +184,15 @@ def test_the_sample_limit_follows_what_the_check_needs():
     message = str(info.value)
     assert "600,001 samples" in message and "GiB of memory" in message and "4 GiB" in message
     assert plan.resolve(gait, spatial, duration=1_000.0).rate == 30
-    assert 15e3 < plan.check_bytes(1, spatial) < 25e3  # the measured 18.8 kB per sample
-    assert 10e3 < plan.check_bytes(1, planar) < 15e3  # the measured 12 kB per sample
-    assert plan.check_bytes(1, planar) * 400_000 > plan.MAX_CHECK_BYTES
+    assert 15e3 < limits.check_bytes(1, spatial) < 25e3  # the measured 18.8 kB per sample
+    assert 10e3 < limits.check_bytes(1, planar) < 15e3  # the measured 12 kB per sample
+    assert limits.check_bytes(1, planar) * 400_000 > limits.MAX_CHECK_BYTES
 
 
 def test_a_loaded_sequence_is_held_to_the_same_bound(tmp_path, monkeypatch):
     code, _, err = run_cli(["compile", "flapping", "--target", "json", "-o", str(tmp_path / "f.json")])
     assert code == 0, err
-    monkeypatch.setattr(plan, "MAX_CHECK_BYTES", 1e6)
+    monkeypatch.setattr(limits, "MAX_CHECK_BYTES", 1e6)
     code, _, err = run_cli(["check", str(tmp_path / "f.json")])
     assert code == 2 and f"{tmp_path / 'f.json'}: time: the sequence is 601 samples" in err
 

@@ -25,12 +25,12 @@ from pathlib import Path
 import numpy as np
 
 from gaitc.errors import InputError, Location
+from gaitc.files.limits import read_environment, refuse_oversize
 from gaitc.files.source import Mapping, decode_text, parse_json, read_bounded
-from gaitc.gait.plan import _environment, refuse_oversize
 from gaitc.types import JointInfo, Profile, Provenance, Trajectory
 
 FORMAT = "gaitc-trajectory/1"
-MAX_BYTES = 256_000_000  # about 12 M values: more than the check can take on any profile (plan.MAX_CHECK_BYTES)
+MAX_BYTES = 256_000_000  # about 12 M values: more than the check can take on any profile (limits.MAX_CHECK_BYTES)
 MAX_RATE = 10_000.0
 #: every key of a gaitc-trajectory/1 object (docs/targets.md); any other key is refused, not dropped
 JSON_KEYS = ("format", "gait", "profile", "robot", "rate", "time", "joints", "angles", "check", "environment")
@@ -229,7 +229,7 @@ def _from_json(data: bytes, file: str, digest: str) -> SequenceFile:
             robot_reader.error("missing required key 'document' (the profile the sequence was compiled for)")
     if "check" in doc and not isinstance(doc["check"], dict):
         r.error(f"expected the check summary (a mapping), got {_kind(doc['check'])}", "check")
-    env = _environment(r)
+    env = read_environment(r)
     rate = r.number("rate", positive=True, maximum=MAX_RATE) if "rate" in doc else None
     r.raise_errors()
     robot = None

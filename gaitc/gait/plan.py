@@ -39,13 +39,6 @@ from gaitc.files.source import Mapping, read_yaml
 from gaitc.kinds import KINDS
 from gaitc.types import Motion, Plan, Profile, Segment
 
-MAX_SAMPLES = 2_000_000  # samples in one trajectory (11 h at 50 Hz)
-MAX_CHECK_BYTES = 4 * 2**30  # memory the check of one trajectory may take
-# Peak memory of `gaitc check` per sample, measured (benchmarks/check_memory.py): a planar
-# body (pitch joints only) about 0.8 kB per link, a spatial one about 30 B per link^3 (9 links: 19 kB,
-# 17: 134 kB, 33: 735 kB)
-_PLANAR_BYTES_PER_LINK = 800
-_SPATIAL_BYTES_PER_LINK3 = 30
 DEFAULT_PROFILE = "chen2007-spatial"
 DEFAULT_BLEND = 1.0
 
@@ -169,7 +162,7 @@ def resolve(
     top.string("profile")
     counter = top.string("counter_example")
     rate_value = top.quantity("rate", "frequency", **limits.RATE)
-    env = _environment(top)
+    env = limits.read_environment(top)
     segments: list[Segment] = []
     blend = 0.0
     if is_sequence:
@@ -208,44 +201,8 @@ def resolve(
     else:  # the duration, where it was given (the rate is the profile's)
         where = (motion.where("duration") if isinstance(motion, Mapping) and not is_sequence
                  else doc.where("sequence" if is_sequence else "motion"))
-    refuse_oversize(samples, profile, where, f"{plan.duration:.6g} s at {final_rate:.6g} Hz")
+    limits.refuse_oversize(samples, profile, where, f"{plan.duration:.6g} s at {final_rate:.6g} Hz")
     return plan
-
-
-def check_bytes(samples: int, profile: Profile) -> float:
-    """The memory (bytes) checking ``samples`` samples on ``profile`` takes, from the measured model above."""
-    links = len(profile.links)
-    if all(j.axis == "pitch" for j in profile.joints):
-        return float(samples) * _PLANAR_BYTES_PER_LINK * links
-    return float(samples) * _SPATIAL_BYTES_PER_LINK3 * links**3
-
-
-def refuse_oversize(samples: float, profile: Profile, where: Location | None, what: str) -> None:
-    """An ``InputError`` at ``where`` when a trajectory of ``samples`` samples (``what``: how it came to
-    be that long) exceeds ``MAX_SAMPLES`` or would need more than ``MAX_CHECK_BYTES`` to check."""
-    need = check_bytes(samples, profile)  # type: ignore[arg-type]
-    if not (samples <= MAX_SAMPLES and need <= MAX_CHECK_BYTES):
-        count = f"{samples:,.0f}" if samples < 1e15 else (f"{samples:.3g}" if math.isfinite(samples) else "over 1e308")
-        raise InputError(
-            f"{what} is {count} samples; checking them on profile {profile.name!r} ({len(profile.links)} "
-            f"links) would take about {need / 2**30:.3g} GiB of memory. The limits are {MAX_SAMPLES:,} samples "
-            f"and {MAX_CHECK_BYTES / 2**30:g} GiB: lower the rate or the duration",
-            where,
-        )
-
-
-def _environment(top: Reader) -> dict:
-    er = top.child("environment", ("friction", "slope"))
-    if er is None:
-        return {}
-    env = {}
-    mu = er.number("friction", None, **limits.FRICTION)
-    if mu is not None:
-        env["friction"] = mu
-    slope = er.quantity("slope", "angle", **limits.SLOPE)
-    if slope is not None:
-        env["slope"] = slope
-    return env
 
 
 # keys of the whole sequence that a segment may not hold, and why
