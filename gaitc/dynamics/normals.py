@@ -42,6 +42,11 @@ import numpy as np
 
 from gaitc.dynamics.contact import FLOOR_SINK
 
+#: the general (spatial) split drops the servos' yield for bodies of more links than this: its
+#: dense system per instant costs ~100x more per link-step there (a 65-link body: 23 s against 0.17);
+#: the planar split solves the chain's structure and needs no limit
+ELASTIC_LINKS = 64
+
 
 @dataclass(frozen=True)
 class Chain:
@@ -369,9 +374,14 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
     moment (T, 2) N m the needed sum N X and sum N Y (planar: the first only); chain: the joints
     (None: a rigid body on the springs); reach: m, points more than this above the lowest cannot
     be reached by the body's sag; active: (T, P) a first guess of the loaded points.
+
+    Bodies of more than ``ELASTIC_LINKS`` links share their load on the floor's springs alone here
+    (the planar split has no such limit).
     """
     T, Pn = Z.shape
     m = 2 if planar else 3
+    if links > ELASTIC_LINKS:
+        chain = None  # a very long body: the floor's springs alone share its load
     target = np.zeros((T, 3))
     target[:, 0] = np.maximum(load, 0.0)
     target[:, 1:m] = moment[:, :m - 1]
@@ -1076,9 +1086,13 @@ def _step(A: np.ndarray, Nc: np.ndarray, gaps: np.ndarray, ub: np.ndarray, cand:
         has = np.isfinite(score[best, np.arange(t.size)])
         grow[best[has], t[has]] = True
     good = ~out & ~tip  # balanced forces >= 0: the primal method's point
-    c = cols[good]
-    held[:, c] = Nc[:, good]
-    feasible[c] = True
+    if cols.size == held.shape[1]:  # every sample (in order): no column gather
+        np.copyto(held, Nc, where=good[None, :])
+        feasible |= good
+    else:
+        c = cols[good]
+        held[:, c] = Nc[:, good]
+        feasible[c] = True
     step = out & feasible[cols] & (not exchange)
     if step.any():
         s = np.flatnonzero(step)
