@@ -138,3 +138,16 @@ def test_a_sequence_item_over_its_used_gait_shrinks_the_used_ramps(tmp_path):
     code, _, err = run_cli(["compile", str(seq), "-o", str(tmp_path / "s.json")])
     assert code == 0, err
     assert "segment 1 (flapping):" in err and "shrunk to 0.2 s, their share (10 %) of the file's 20 s" in err
+
+
+def test_a_tuned_gait_under_a_short_duration_holds_the_shrunk_ramps(tmp_path):
+    from gaitc.plan import load_gait
+
+    out = tmp_path / "t.yaml"
+    code, _, err = run_cli(["tune", "flapping", "--adjust", "amplitude", "--within", "5deg:10deg", "--points", "3",
+                            "--duration", "3", "--jobs", "1", "-o", str(out)])
+    assert code == 0, err
+    motion = load_gait(out).doc["motion"]
+    assert motion["duration"] == "3 s" and motion["ramp"] == "0.3 s"  # 10 % of 3 s, as in the 20 s file
+    code, _, err = run_cli(["check", str(out)])
+    assert code in (0, 1) and "note" not in err, err  # it reads back as written, nothing left to shrink

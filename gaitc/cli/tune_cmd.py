@@ -160,6 +160,16 @@ def _to_json(result, written: str | None) -> dict:
     }
 
 
+def _fit_ramps(gait_file, prof, overrides: dict[str, object]) -> None:
+    """A --duration shorter than the file's ramps shrank them (``gaitc.plan``); the tuned file, which
+    holds that duration, then holds the shrunk ramp too, or it would not read back."""
+    from gaitc.plan import resolve
+
+    plan = resolve(gait_file, prof, overrides={k: v for k, v in overrides.items() if k != "profile"})
+    if plan.notes and not plan.is_sequence:
+        overrides["motion.ramp"] = f"{plan.segments[0].motion.ramp:.9g} s"
+
+
 def _write_tuned(gait: str, output: str, result, setup, profile: str | None, rate: float | None,
                  duration: float | None, prof) -> str:
     """Write the tuned gait file (comments kept where the edit allows), after checking that the
@@ -184,6 +194,7 @@ def _write_tuned(gait: str, output: str, result, setup, profile: str | None, rat
         overrides["rate"] = f"{rate:.9g} Hz"
     if duration is not None:
         overrides["motion.duration"] = f"{duration:.9g} s"
+        _fit_ramps(gait_file, prof, overrides)
     doc = tuned_document(gait_file, overrides)
     row = result.row
     header = (f"tuned by gaitc tune from {gait_file.path.name}: {result.label} = "
