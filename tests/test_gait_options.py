@@ -141,7 +141,7 @@ def test_a_sequence_item_over_its_used_gait_shrinks_the_used_ramps(tmp_path):
 
 
 def test_a_tuned_gait_under_a_short_duration_holds_the_shrunk_ramps(tmp_path):
-    from gaitc.plan import load_gait
+    from gaitc.gait.plan import load_gait
 
     out = tmp_path / "t.yaml"
     code, _, err = run_cli(["tune", "flapping", "--adjust", "amplitude", "--within", "5deg:10deg", "--points", "3",

@@ -161,9 +161,9 @@ def _to_json(result, written: str | None) -> dict:
 
 
 def _fit_ramps(gait_file, prof, overrides: dict[str, object]) -> None:
-    """A --duration shorter than the file's ramps shrank them (``gaitc.plan``); the tuned file, which
+    """A --duration shorter than the file's ramps shrank them (``gaitc.gait.plan``); the tuned file, which
     holds that duration, then holds the shrunk ramp too, or it would not read back."""
-    from gaitc.plan import resolve
+    from gaitc.gait.plan import resolve
 
     plan = resolve(gait_file, prof, overrides={k: v for k, v in overrides.items() if k != "profile"})
     if plan.notes and not plan.is_sequence:
