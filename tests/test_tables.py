@@ -219,7 +219,7 @@ def test_any_table_fits_any_width_without_cutting_a_cell(data, ncols: int, nrows
 def test_print_table_fits_the_terminal(width: int, monkeypatch, capsys) -> None:
     """Every other table (sweep, simulate, tune, stream, list, ports) is a print_table: here simulate's
     widest, the joint torques of a 16-link body."""
-    from gaitc.cli import output
+    from gaitc.cli import output, tables
 
     heads = ["joint", "axis", "peak N m", "raw peak", "RMS", "estimate", "ratio", "stall", "saturated",
              "max error deg", "tracking"]
@@ -227,7 +227,7 @@ def test_print_table_fits_the_terminal(width: int, monkeypatch, capsys) -> None:
              "12.5% SAT" if k == 3 else "0.0%", "4.2", "LOST" if k == 3 else "ok"] for k in range(15)]
     monkeypatch.setattr(output, "is_terminal", lambda: True)
     monkeypatch.setenv("COLUMNS", str(width))
-    output.print_table("Joint torques (simulated vs the built-in estimator, stick friction)", heads, rows)
+    tables.print_table("Joint torques (simulated vs the built-in estimator, stick friction)", heads, rows)
     out = capsys.readouterr().out
     lines = _fits(out, width)
     for row in rows:

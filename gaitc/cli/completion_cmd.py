@@ -46,7 +46,7 @@ def profiles(ctx: click.Context, param: click.Parameter, incomplete: str) -> lis
 
 def builtins(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
     """``show``/``init`` NAME: the built-in gaits and profiles (only those of ``--type`` when given)."""
-    from gaitc.cli.show_cmd import builtin_names
+    from gaitc.files.builtin import builtin_names
 
     return _items(builtin_names(ctx.params.get("category")), incomplete)
 
@@ -77,11 +77,10 @@ def ports(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[C
     return _items([*found, *PORT_URLS], incomplete, files=True, helps=found)
 
 
-def script(shell: str, prog_name: str = "gaitc") -> str:
-    """The completion script for ``shell`` (click's, bound to gaitc and ``_GAITC_COMPLETE``)."""
+def script(cli: click.Command, shell: str, prog_name: str = "gaitc") -> str:
+    """The completion script of the command group ``cli`` for ``shell`` (click's, bound to
+    ``_GAITC_COMPLETE``); the group is the running one, so this module does not import the CLI's root."""
     from click.shell_completion import get_completion_class
-
-    from gaitc.cli import cli
 
     cls = get_completion_class(shell)
     if cls is None:  # not reached: SHELLS are click's
@@ -100,4 +99,4 @@ def command(shell: str) -> None:
     zsh:  eval "$(gaitc completion zsh)"      (in ~/.zshrc)
     fish: gaitc completion fish > ~/.config/fish/completions/gaitc.fish
     """
-    click.echo(script(shell), nl=False)
+    click.echo(script(click.get_current_context().find_root().command, shell), nl=False)

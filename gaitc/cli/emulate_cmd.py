@@ -124,7 +124,7 @@ def command(protocol: str, profile: str | None, record: Path | None, as_json: bo
 
 
 def _print_summary(s: dict) -> None:
-    from gaitc.cli.output import print_table
+    from gaitc.cli.tables import print_table
 
     keys = ("stopped_by", "seconds", "bytes", "packets", "frames", "targets", "checksum_errors", "malformed",
             "protocol_errors", "rejected", "out_of_range", "ignored", "replies", "record")

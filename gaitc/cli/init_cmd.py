@@ -44,8 +44,8 @@ def command(name: str, where: str | None, category: Category | None) -> None:
     overwritten: exit 2, naming it. The copy is the built-in's text as `gaitc show NAME` prints it.
     """
     from gaitc.cli.output import printable
-    from gaitc.cli.show_cmd import find_builtin
     from gaitc.errors import InputError
+    from gaitc.files.builtin import find_builtin
     from gaitc.files.fileio import write_atomic
 
     kind, source = find_builtin(name, category)

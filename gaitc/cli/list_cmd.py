@@ -91,7 +91,7 @@ def command(what: str | None) -> None:
     Gaits and profiles are built in (the folder is in the title: `gaitc show NAME` prints one, `gaitc
     init NAME` copies it to edit); targets and kinds are built in or come from a plug-in's entry point.
     """
-    from gaitc.cli.output import print_table
+    from gaitc.cli.tables import print_table
 
     if what in (None, "gaits"):
         print_table(f"gaits (built-in, {_folder('gaits')})", ["name", "kind", "profile", "description"],

@@ -15,7 +15,7 @@ import io
 import os
 import re
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 
 # C0 and C1 controls, DEL, and the Unicode line separators and bidirectional overrides
 _CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
@@ -85,22 +85,6 @@ def console(stderr: bool = False):
 
         return Console(stderr=stderr)
     return PlainConsole(stderr)
-
-
-def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
-    """A table that fits the terminal (``gaitc.cli.tables``); otherwise a '# title' line, a header line and
-    tab-separated rows."""
-    if is_terminal():
-        from rich.console import Console
-
-        from gaitc.cli.tables import Column, show_table
-
-        show_table(Console(), title, [Column(str(c)) for c in columns], [[str(c) for c in row] for row in rows])
-        return
-    print(f"# {printable(title)}")
-    print("\t".join(printable(c) for c in columns))
-    for row in rows:
-        print("\t".join(printable(c) for c in row))
 
 
 def warn(message: str) -> None:

@@ -37,7 +37,7 @@ def command(as_json: bool) -> None:
         click.echo("no serial ports found (a USB adapter shows up here once plugged in; `gaitc emulate` "
                    "makes a virtual one)", err=True)
         return
-    from gaitc.cli.output import print_table
+    from gaitc.cli.tables import print_table
 
     print_table("serial ports", ["device", "description", "usb", "serial", "manufacturer", "hwid"],
                 [(p["device"], p["description"], p["usb"], p["serial_number"], p["manufacturer"], p["hwid"])

@@ -54,7 +54,8 @@ def _fmt(value: float | None, digits: int = 3) -> str:
 
 def render(result: SimResult) -> None:
     """Print the result as tables (rich on a terminal, tab-separated otherwise)."""
-    from gaitc.cli.output import print_table, printable
+    from gaitc.cli.output import printable
+    from gaitc.cli.tables import print_table
 
     L = result.body_length
     T = result.duration or 1.0

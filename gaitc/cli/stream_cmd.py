@@ -183,7 +183,7 @@ def _queries(s: dict) -> str:
 
 
 def _print_summary(s: dict) -> None:
-    from gaitc.cli.output import print_table
+    from gaitc.cli.tables import print_table
 
     jit = s["jitter_ms"]
 

@@ -225,7 +225,7 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         }
         click.echo(json.dumps(doc, indent=2, allow_nan=False))
         return
-    from gaitc.cli.output import print_table
+    from gaitc.cli.tables import print_table
 
     columns, cells = table_rows(axes, rows, prof, joints)
     if transpose:

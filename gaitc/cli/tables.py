@@ -206,3 +206,19 @@ def show_table(console: Console, title: str, columns: Sequence[Column], rows: Se
         return "fewer"
     _blocks(console, title, columns, plain, order, heading or order[:1])
     return "blocks"
+
+
+def print_table(title: str, columns: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
+    """A table that fits the terminal (``show_table``); otherwise a '# title' line, a header line and
+    tab-separated rows."""
+    from gaitc.cli.output import is_terminal  # looked up at each call (the tests stand in a terminal)
+
+    if is_terminal():
+        from rich.console import Console
+
+        show_table(Console(), title, [Column(str(c)) for c in columns], [[str(c) for c in row] for row in rows])
+        return
+    print(f"# {printable(title)}")
+    print("\t".join(printable(c) for c in columns))
+    for row in rows:
+        print("\t".join(printable(c) for c in row))

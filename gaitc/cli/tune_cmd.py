@@ -99,7 +99,7 @@ def _fmt(result, value: float | None) -> str:
 def _print(result, prof, written: str | None) -> None:
     import math
 
-    from gaitc.cli.output import print_table
+    from gaitc.cli.tables import print_table
 
     names = [j.name for j in prof.joints]
     rows = []

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Literal
 
 from gaitc.errors import InputError, Location, did_you_mean
 
@@ -56,3 +57,33 @@ def resolve(spec: str, kind: str) -> Path:
         f"{spec!r} is neither a file nor a built-in {what}{did_you_mean(spec, names(kind))}; "
         f"built-in: {', '.join(names(kind))}"
     )
+
+
+Category = Literal["gait", "profile"]
+
+CATEGORIES: tuple[Category, ...] = ("gait", "profile")
+
+
+def builtin_names(category: Category | None = None) -> list[str]:
+    """The built-in gait and/or profile names, sorted."""
+    kinds = CATEGORIES if category is None else (category,)
+    return sorted({n for c in kinds for n in names(f"{c}s")})
+
+
+def find_builtin(name: str, category: Category | None = None) -> tuple[Category, Path]:
+    """(category, file) of the built-in gait or profile ``name``; an InputError naming the close
+    matches otherwise, and when a gait and a profile share the name without ``category``."""
+    kinds = CATEGORIES if category is None else (category,)
+    found = [(c, folder(f"{c}s") / f"{name}.yaml") for c in kinds
+             if name in names(f"{c}s")]
+    if len(found) == 1:
+        return found[0]
+    if found:
+        raise InputError(f"{name!r} is both a built-in gait and a built-in profile; say --type gait or "
+                         "--type profile")
+    what = "gait or profile" if category is None else category
+    known = builtin_names(category)
+    other = [c for c in CATEGORIES if c != category and name in names(f"{c}s")] if category else []
+    also = f"; {name!r} is a built-in {other[0]} (--type {other[0]})" if other else ""
+    raise InputError(f"no built-in {what} {name!r}{did_you_mean(name, known)}{also}; built-in: {', '.join(known)} "
+                     "(gaitc list)")
