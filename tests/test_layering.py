@@ -306,3 +306,14 @@ def test_a_target_never_imports_stream_or_the_estimator():
     bad = [str(i) for m in MODULES if m.startswith(("gaitc.targets", "gaitc.protocols")) for i in ALL[m]
            if i.target == "serial" or i.target.startswith(forbidden)]
     assert not bad, "\n".join(bad)
+
+
+def test_the_protocols_and_the_emulators_decoders_stand_apart():
+    """The wire encoders import nothing of gaitc outside gaitc.protocols, and the virtual controller
+    never imports them: its independent decoders are what the tests of the encoders lean on."""
+    encoders = [str(i) for m in MODULES if m.startswith("gaitc.protocols") for i in ALL[m]
+                if i.target in MODULES and not i.target.startswith("gaitc.protocols")]
+    assert not encoders, "\n".join(encoders)
+    emulator = [str(i) for m in MODULES if m.startswith("gaitc.emulate") for i in ALL[m]
+                if i.target.startswith("gaitc.protocols")]
+    assert not emulator, "\n".join(emulator)

@@ -1,5 +1,9 @@
 """Parameter studies: sweeps of compile + check over a grid of gait keys, and tuning one key.
 
+In: a gait, its Profile and axes of gait keys (``--vary``) or one key and its interval; out: a
+row of check figures per grid point, the best value of a key and the gait file rewritten with it.
+It calls the gait and check stages and renders nothing (the CLI prints the tables).
+
     grid      parse ``--vary KEY=START:STOP:STEP`` into axes and their grid of points
     evaluate  one point: compile with the keys set, check on the floor, keep the figures
     runner    every point of a grid, on all cores when it is large

@@ -1,5 +1,9 @@
 """``check``: is a trajectory safe for this robot on this floor? Findings as data, in a Report.
 
+In: a ``Trajectory``, its ``Profile``, a floor (``gaitc.dynamics.Environment``) and the wire target
+for the line budget; out: a ``Report`` (``gaitc.types``) of ``Finding``s and per-joint figures.
+Rendering a Report for people is the CLI's (``gaitc.cli.check_render``).
+
     run_checks(traj, profile, env) -> Report
 
 Checks (each finding names the joint or links, the time, the value and the limit):

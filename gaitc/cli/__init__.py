@@ -1,5 +1,9 @@
 """The command line: a click group whose commands live one per module and load lazily.
 
+In: the command line, environment defaults and files; out: files, text on stdout/stderr and an exit
+code. The top of the import graph: every stage below is imported here, and every rendering for
+people (rich tables, progress bars, plain lines off a terminal) lives in this package.
+
 The CLI only wires stages. ``main`` is the one place that turns every ``GaitcError`` into a
 message and an exit code; a traceback appears only with ``GAITC_DEBUG=1``.
 """

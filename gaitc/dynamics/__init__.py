@@ -1,5 +1,10 @@
 """The built-in torque estimator (the chapter's section 3, generalised to spatial bodies).
 
+In: a ``Trajectory``, its ``Profile`` and an ``Environment`` (the floor); out: a ``TorqueEstimate``
+(joint torques, contact and normal forces, power, energy per distance, the friction the gait
+needs) and, from ``kinematics``, the link frames of every time step that the check, the MuJoCo
+model and the plots share.
+
     estimate(traj, profile, env, friction_model="stick", window=0.02) -> TorqueEstimate
 
 Modules by what they do: ``environment`` (the floor), ``contact`` (rest on the floor, compliant

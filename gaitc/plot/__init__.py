@@ -1,6 +1,9 @@
 """Figures of a gait: joint angles with the servo ranges, joint torques with the servo limits, body
 shapes at chosen times, an animation of the body moving, and sweep results.
 
+In: a ``Trajectory`` and its ``Profile``, the estimator's torques or a sweep's rows; out: figure
+files (PNG, SVG, PDF, GIF).
+
 matplotlib (and Pillow for GIFs) is an optional extra, ``pip install 'gaitc[plot]'``. It is
 imported only here, on first use, with the Agg backend (no display needed); without it every
 function raises an ``InputError`` that says how to install it (exit code 2).

@@ -1,5 +1,9 @@
 """Low-level encoders and decoders of the serial servo protocols gaitc speaks.
 
+In: integers (servo numbers, bus IDs, positions in a protocol's units); out: the bytes of a frame
+(and, back, the fields of a reply). The bottom of the targets stage: it imports nothing of gaitc
+outside this package.
+
 One module per protocol family; each is plain functions from integers to ``bytes`` (and back for
 replies), with no knowledge of profiles or trajectories. The targets in ``gaitc.targets`` build
 frames from these; ``gaitc stream`` and the virtual controller use the request/reply helpers.

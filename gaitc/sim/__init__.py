@@ -1,5 +1,9 @@
 """Physics check of a gait in MuJoCo (the optional ``sim`` extra: ``pip install 'gaitc[sim]'``).
 
+In: a ``Profile``, a ``Trajectory`` and the simulation settings; out: MJCF and URDF text and a
+``SimResult`` (what the body did: travel, heading, obstacles crossed, joint torques). With the
+estimator it is the physics stage; the check's ``mujoco`` engine calls it.
+
 ``mjcf`` writes an MJCF model of a profile (one box body per link, hinge joints on the profile's
 axes with the conventions of ``gaitc.dynamics.kinematics``, position servos limited to their stall torque,
 a floor, bars and a slope); ``run`` drives that model along a compiled trajectory and measures
