@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from typing import Literal
 
 import click
 
@@ -42,7 +43,7 @@ def _target_for(target: str | None, output: str | None):
 @click.option("--force", is_flag=True, help="Write even if the check finds violations (angles are still "
               "clamped to each servo's range).")
 def command(gait: str, profile: str | None, target: str | None, output: str | None, gait_opts: GaitOptions,
-            friction_model: str, window: float, force: bool) -> None:
+            friction_model: Literal["stick", "chapter"], window: float, force: bool) -> None:
     """Compile GAIT for a robot into a trajectory, a servo script or wire bytes.
 
     The sequence is checked first; a violation stops the compile (exit 1) unless --force.
