@@ -106,3 +106,48 @@ def test_a_support_letting_go_takes_no_impulse():
     est = estimate(trajectory(prof, t, serpenoid(s, np.radians(29), K, n, L), s), prof, Environment(0.54))
     weight = n * 0.053 * 9.81
     assert est.normal_force[:, 0].max() < weight and est.normal_force[:, -1].max() < weight
+
+
+# ---------------------------------------------------------------- an impact lands where the body rests
+
+
+def test_an_impacts_load_is_taken_by_the_supports_in_their_sustained_shares():
+    # lever rule: two supports at X = -1 and +1 carrying 2 N each, a third point between them
+    # carrying nothing; a 6 N impulsive load with a moment of 2 N m about the origin goes to the
+    # two supports (2 and 4 N: their sum 6, moment 4 - 2 = 2), none to the idle point (the elastic
+    # split of the same force held still would sag the body onto it)
+    from gaitc.dynamics.estimator import _struck
+
+    normal = np.array([[2.0, 0.0, 2.0], [2.0, 0.0, 2.0]])
+    X = np.array([[-1.0, 0.0, 1.0]] * 2)
+    Y = np.array([[0.0, 0.5, 0.0]] * 2)
+    out, bad = _struck(normal, X, Y, np.array([6.0, 0.0]), np.array([[2.0, 0.0], [0.0, 0.0]]))
+    assert bad.size == 0
+    np.testing.assert_allclose(out[0], [4.0, 0.0, 6.0])
+    np.testing.assert_allclose(out[1], normal[1])  # no impulse: the sustained loads as they are
+    # planar form (no Y), and a moment beyond the supports: they would have to pull
+    out, bad = _struck(normal, X, None, np.array([1.0, 0.0]), np.array([[10.0], [0.0]]))
+    assert bad.tolist() == [0]
+
+
+def test_links_idle_after_a_landing_are_not_struck_by_it():
+    # flapping on a 9-link flat box body (the fidelity matrix's flapping #0): the box rolls over
+    # its edge onto its next face about every 0.4 s, the floor giving ~0.35 N s. MuJoCo's impulse
+    # lands on the links the body then rests on (its ends), none on the middle links that carry
+    # nothing after; the earlier estimate spread it evenly over every link (the idle ones took
+    # 0.997 of the mean link's share), so the joints felt no bending from it
+    from benchmarks.estimator_vs_mujoco import matrix_cases, matrix_profile, matrix_trajectory
+
+    case = next(c for c in matrix_cases() if c.family == "flapping" and c.number == 0)
+    profile = matrix_profile(case)
+    traj = matrix_trajectory(case, profile)
+    N = estimate(traj, profile, Environment.from_meta(traj.meta)).normal_force
+    weight = float(np.median(N.sum(axis=1)))
+    landings = np.flatnonzero(N.sum(axis=1) > 1.5 * weight)
+    assert landings.size >= 6
+    worst = 0.0
+    for t in landings:
+        idle = N[t + 1:t + 6].mean(axis=0) < 0.05 * weight / N.shape[1]
+        if idle.any():
+            worst = max(worst, float(N[t, idle].max() / N[t].mean()))
+    assert 0.0 < worst < 0.75

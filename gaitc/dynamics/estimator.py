@@ -21,6 +21,7 @@ computed in that plane (2-D arrays, angles instead of rotation matrices): the ch
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -420,15 +421,22 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     Iy = robot.inertia[:, 1, None]
     ay = pitch_joint.astype(float)
 
-    def normals(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray, before=None):
+    def loads(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray):
         fx, fz = a_x - gX, a_z - gZ
         fx *= m
         fz *= m
         mom = rz * fx
         mom -= rx * fz
         mom += Iy * alpha
+        return fx, fz, mom, fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0)
+
+    def normals(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray, before=None, cols=None):
+        fx, fz, mom, Fx, Fz, dL = loads(a_x, a_z, alpha)
         tau0 = planar_sweep(fx, fz, mom, ox, oz, pitch_joint)
-        Fx, Fz, dL = fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0)
+        if cols is not None:  # some instants only
+            chain = Chain(jx[:, cols], None, None, ay, robot.compliance, tau0[:, cols])
+            return split_planar(X[:, cols], Z[:, cols], owner, stiffness, Fz[cols], (-h * Fx - dL)[cols], chain,
+                                N, robot.reach, None if before is None else before.active[:, cols])
         chain = Chain(jx, None, None, ay, robot.compliance, tau0)
         split = split_planar(X, Z, owner, stiffness, Fz, -h * Fx - dL, chain, N, robot.reach,
                              None if before is None else before.active, like=before)
@@ -464,12 +472,23 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     per_column = [[(*w[:3], np.concatenate((w[3], w[3], w[3], zero))) if len(w) > 3 else w for w in parts]
                   for parts in windows]
     travel_t, travel_excess = spikes(second_derivative(travel[:, None], dt), events)
-    full = deliver(np.concatenate([smooth_t, travel_t], axis=1), np.concatenate([excess, travel_excess], axis=1),
-                   per_column).T
+    both_t = np.concatenate([smooth_t, travel_t], axis=1)
+    both_excess = np.concatenate([excess, travel_excess], axis=1)
+    full = deliver(both_t, both_excess, per_column).T
     ax = full[:N] + full[3 * N]
     az, alpha = full[N:2 * N], full[2 * N:3 * N]
-    # pass B: the whole motion, warm-started
-    split, (fx, fz, mom, Fx, Fz, dL) = normals(ax, az, alpha, split)
+    # pass B, warm-started: the elastic split takes the sustained load and the hand-overs (slow
+    # enough for the body to follow); an impact's impulse is taken where the body rests (``_struck``)
+    calm = deliver(both_t, both_excess, [[w for w in parts if w[0] < k2] for parts, (_, k2)
+                                         in zip(per_column, events, strict=True)]).T
+    split, (_, _, _, Fx_c, Fz_c, dL_c) = normals(calm[:N] + calm[3 * N], calm[N:2 * N], calm[2 * N:3 * N], split)
+    fx, fz, mom, Fx, Fz, dL = loads(ax, az, alpha)
+    struck, bad = _struck(split.normal.T, X.T, None, Fz - Fz_c, (-h * (Fx - Fx_c) - (dL - dL_c))[:, None],
+                          _landed(split.normal.T, events, windows, robot.handover))
+    struck = np.ascontiguousarray(struck.T)
+    if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
+        struck[:, bad] = normals(ax, az, alpha, split, cols=bad).normal
+    split = dataclasses.replace(split, normal=struck)
     sup, sol = friction(split, Fx, start)
 
     # the floor's forces on the links (rest frame = floor frame here), moments about the CoG
@@ -844,16 +863,21 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
         alpha = impulse(derivative(omega, dt), events, windows)
         return a, momentum_rate(world.R, robot.inertia, omega, alpha)
 
-    def normals(world: Frames, psi: np.ndarray, active: np.ndarray | None, windows):
+    def loads(world: Frames, psi: np.ndarray, windows):
         a, hdot = motion(world, windows)
         zero = np.zeros((T, N, 3))
         wcog = world.cog
         f, mom = link_loads(world, a, hdot, env.gravity, zero, zero, wcog)
-        tau0 = sweep(world, f, mom, wcog).torque
         back = np.swapaxes(_rz(psi), 1, 2)
         force = mv(back, f.sum(axis=1))  # what the floor must give, rest orientation
         L = mv(back, mom.sum(axis=1))  # rate of angular momentum about the CoG
         moment = np.stack([-h * force[:, 0] - L[:, 1], L[:, 0] - h * force[:, 1]], axis=1)
+        return a, hdot, f, mom, force, L, moment
+
+    def normals(world: Frames, psi: np.ndarray, active: np.ndarray | None, windows):
+        a, hdot, f, mom, force, L, moment = loads(world, psi, windows)
+        wcog = world.cog
+        tau0 = sweep(world, f, mom, wcog).torque
         chain = Chain(joints_rest[..., 0], joints_rest[..., 1], axes_rest[..., 0], axes_rest[..., 1],
                       robot.compliance, tau0)
         split = split_normals(X, Y, Z, owner, stiffness, force[:, 2], moment, chain, False, N, robot.reach, active)
@@ -885,7 +909,21 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     world = place(psi, _cumtrapz(odot, dt))
     # the kinks' impulses on the new supports; pass B: the whole motion, warm-started
     windows = _windows(events, rock.supports, ident, split.normal, robot, corners=8 if boxed(frames) else 0)
-    split, a, hdot, force, L = normals(world, psi, split.active, windows)
+    # the elastic split takes the sustained load and the hand-overs (slow enough for the body to
+    # follow); an impact's impulse is taken where the body rests (``_struck``)
+    calm = [[w for w in parts if w[0] < k2] for parts, (_, k2) in zip(windows, events, strict=True)]
+    split, _, _, force_c, L_c = normals(world, psi, split.active, calm)
+    a, hdot, f, mom, force, L, moment = loads(world, psi, windows)
+    moment_c = np.stack([-h * force_c[:, 0] - L_c[:, 1], L_c[:, 0] - h * force_c[:, 1]], axis=1)
+    struck, bad = _struck(split.normal, X, Y, force[:, 2] - force_c[:, 2], moment - moment_c,
+                          _landed(split.normal, events, windows, robot.handover))
+    if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
+        tau0 = sweep(world, f, mom, world.cog).torque[bad]
+        chain = Chain(joints_rest[bad, :, 0], joints_rest[bad, :, 1], axes_rest[bad, :, 0], axes_rest[bad, :, 1],
+                      robot.compliance, tau0)
+        struck[bad] = split_normals(X[bad], Y[bad], Z[bad], owner, stiffness, force[bad, 2], moment[bad], chain,
+                                    False, N, robot.reach, split.active[bad]).normal
+    split = dataclasses.replace(split, normal=struck)
     sup = _supports(split.normal, X, Y)
     u = _spatial_point_velocity(allpos, ident, sup, dt)
     need = np.stack([force[:, 0], force[:, 1], L[:, 2]], axis=1)
@@ -918,6 +956,54 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     normal = _to_links(split.normal, owner, partner, N)
     return _Outcome(both.torque, tail.torque, wcog, sol.required, sol.slip, pull, residual, normal,
                     lambda: (ext_f, moment_origin, world), _transients(T, events, windows))
+
+
+def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[list[tuple]],
+            settle: int) -> np.ndarray:
+    """(T, P) the sustained normal forces ``normal`` (T, P) with, on the samples an impact is
+    delivered over, their mean over the body's elastic time ``settle`` (samples) from the kink on:
+    the supports the body comes to rest on after the landing, in their shares."""
+    T = normal.shape[0]
+    out = normal
+    for (_, k2), parts in zip(events, windows, strict=True):
+        for w in parts:
+            if w[0] >= k2 and w[2] > 0:
+                if out is normal:
+                    out = normal.copy()
+                w0, w1 = min(max(int(w[0]), 0), T - 1), min(max(int(w[1]), int(w[0]) + 1), T)
+                out[w0:w1] = normal[k2:min(k2 + max(settle, 1), T)].mean(axis=0)
+    return out
+
+
+def _struck(normal: np.ndarray, X: np.ndarray, Y: np.ndarray | None, load: np.ndarray, moment: np.ndarray,
+            pattern: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(T, P) normal forces with an impact's impulsive load (T,) N and moments (T, 2) (sum N X, sum N Y)
+    added where the body rests, in proportion to the sustained loads ``normal`` (T, P) on each
+    point (scaled linearly across the support, ``N (a + b X + c Y)``, to balance the moments).
+
+    An impact lasts milliseconds, far shorter than the body's elastic time: it does not sag the
+    body onto supports it does not rest on, as the same force held still would (the elastic split
+    of the impulsive force spreads it over every point within reach: a flat-lying body struck
+    evenly, no bending). The points struck are those carrying the body, in their shares. Returns
+    the forces and the rows where those supports cannot take the impulse without pulling (or cannot
+    balance it), which the caller splits elastically instead.
+    """
+    rows = np.flatnonzero((np.abs(load) + np.abs(moment).sum(axis=1)) > 1e-12)
+    if rows.size == 0:
+        return normal, rows
+    n = (normal if pattern is None else pattern)[rows]
+    axes = [np.ones_like(n), X[rows]] + ([] if Y is None else [Y[rows]])
+    basis = np.stack(axes, axis=1)  # (R, 2 or 3, P)
+    G = (n[:, None, :] * basis) @ np.swapaxes(basis, 1, 2)
+    rhs = np.concatenate([load[rows, None], moment[rows, :basis.shape[1] - 1]], axis=1)
+    coef = (np.linalg.pinv(G, rcond=1e-9) @ rhs[..., None])[..., 0]
+    out = normal.copy()
+    new = normal[rows] + n * (coef[:, :, None] * basis).sum(axis=1)
+    residual = np.abs((G @ coef[..., None])[..., 0] - rhs).max(axis=1)
+    scale = 1e-6 * (1.0 + np.abs(rhs).max(axis=1) + normal[rows].sum(axis=1))
+    ok = (new.min(axis=1) >= -scale) & (residual <= scale * 1e3)
+    out[rows] = np.maximum(new, 0.0)
+    return out, rows[~ok]
 
 
 def _unbalanced(world: Frames, inertia: np.ndarray, residual: np.ndarray,
