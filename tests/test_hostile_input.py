@@ -174,19 +174,22 @@ def test_a_huge_csv_field_is_bad_input_at_its_line(tmp_path):
 
 def test_the_sample_limit_follows_what_the_check_needs():
     """A gait is refused, naming the limits, when checking it would take more than MAX_CHECK_BYTES
-    of memory: 20000 s at 30 Hz on the chapter's 9-link spatial robot (measured about 19 kB per
-    sample: 11 GiB) is refused; the same on the 16-link planar body (12 kB per sample) too, and
-    1000 s on either is accepted."""
+    of memory. The check works over time blocks (gaitc.check.blocked): it keeps some 600 B per
+    sample on the chapter's 8-joint robots (measured 611 B, benchmarks/check_memory.py) and works in
+    one block's memory, so 200 000 s at 30 Hz (6 M samples: about 4.5 GiB) is refused and 20 000 s
+    (600 000 samples, which the unblocked check could not hold) is accepted."""
     spatial, planar = load_profile("chen2007-spatial"), load_profile("chen2007-sim16")
     gait = load_gait("flapping")
     with pytest.raises(InputError) as info:
-        plan.resolve(gait, spatial, duration=20_000.0)
+        plan.resolve(gait, spatial, duration=200_000.0)
     message = str(info.value)
-    assert "600,001 samples" in message and "GiB of memory" in message and "4 GiB" in message
-    assert plan.resolve(gait, spatial, duration=1_000.0).rate == 30
-    assert 15e3 < limits.check_bytes(1, spatial) < 25e3  # the measured 18.8 kB per sample
-    assert 10e3 < limits.check_bytes(1, planar) < 15e3  # the measured 12 kB per sample
-    assert limits.check_bytes(1, planar) * 400_000 > limits.MAX_CHECK_BYTES
+    assert "6,000,001 samples" in message and "GiB of memory" in message and "4 GiB" in message
+    assert plan.resolve(gait, spatial, duration=20_000.0).rate == 30
+    for profile in (spatial, planar):
+        per_sample = (limits.check_bytes(2e6, profile) - limits.check_bytes(1e6, profile)) / 1e6
+        assert 500 < per_sample < 1600, per_sample  # what is kept per sample, not the work
+        assert limits.check_bytes(1e6, profile) - 1e6 * per_sample < 2**30  # one block's work
+    assert limits.check_bytes(1, planar) > 10e3  # a short run is one block: its whole work
 
 
 def test_a_loaded_sequence_is_held_to_the_same_bound(tmp_path, monkeypatch):

@@ -22,6 +22,7 @@ Errors fail the check (``Report.ok`` is False, ``gaitc check`` exits 1); warning
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -30,7 +31,7 @@ from gaitc.check.budget import Purpose, check_budget, resolve_wire_target
 from gaitc.check.collision import check_collisions
 from gaitc.check.engines import ENGINES, JointTorques, get_engine
 from gaitc.check.findings import chapter_joint
-from gaitc.check.limits import Motion, check_limits
+from gaitc.check.limits import check_limits
 from gaitc.check.report import sort_findings
 from gaitc.check.torque import check_dynamics
 from gaitc.dynamics.environment import DEFAULT_FRICTION
@@ -100,7 +101,7 @@ def run_checks(
     progress: None or ``tick(done, total)``, called as the checks go: after each of the limits, the
              collisions and the line budget, and through the torques as the engine reports (MuJoCo)
     """
-    from gaitc.dynamics.kinematics import link_frames
+    from gaitc.check.blocked import blocked_collisions
 
     _validate(traj, profile, friction_model, window, purpose, engine)
     env, env_source = resolve_environment(traj, env)
@@ -108,8 +109,13 @@ def run_checks(
     step = 1000  # one stage, in the ticks' unit; the torques are the fourth of four
     motion, findings = check_limits(traj, profile)
     tick(step, 4 * step)
-    frames = link_frames(profile, traj.angles)
-    collisions, clearance = check_collisions(profile, frames.R, frames.p, traj.time)
+    peaks = _MotionPeaks(motion.peak_speed(), motion.peak_accel(), motion.servo_angle.max(axis=0),
+                         motion.servo_angle.min(axis=0))
+    del motion  # (T, J) arrays x 3: their per-joint peaks are all the summaries need
+    # the link frames are made a block of samples at a time (gaitc.check.blocked): the memory of a
+    # long check is its trajectory and per-sample results, not its work
+    collisions, clearance = check_collisions(profile, None, None, traj.time,
+                                             result=blocked_collisions(profile, traj))
     findings += collisions
     tick(2 * step, 4 * step)
     findings += check_budget(profile, traj.rate, purpose, target)
@@ -118,7 +124,7 @@ def run_checks(
     def engine_tick(done: int, total: int) -> None:
         tick(3 * step + (step * done) // max(total, 1), 4 * step)
 
-    torques, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine,
+    torques, dynamic = check_dynamics(traj, profile, env, friction_model, window, None, engine=engine,
                                       progress=engine_tick)
     tick(4 * step, 4 * step)
     findings += dynamic
@@ -140,7 +146,7 @@ def run_checks(
     finite = required[np.isfinite(required)]
     return Report(
         findings=sort_findings(findings),
-        joints=_summaries(traj, profile, motion, torques),
+        joints=_summaries(traj, profile, peaks, torques),
         energy_per_distance=float(torques.energy_per_distance),
         distance=float(torques.distance),
         required_friction=float(finite.max()) if finite.size else float("nan"),
@@ -149,13 +155,23 @@ def run_checks(
     )
 
 
+@dataclass(frozen=True)
+class _MotionPeaks:
+    """Per joint (J,): peak |speed| rad/s, peak |acceleration| rad/s^2, highest and lowest servo angle rad."""
+
+    speed: np.ndarray
+    accel: np.ndarray
+    top: np.ndarray
+    bottom: np.ndarray
+
+
 def _summaries(
-    traj: Trajectory, profile: Profile, m: Motion, est: JointTorques
+    traj: Trajectory, profile: Profile, m: _MotionPeaks, est: JointTorques
 ) -> tuple[JointSummary, ...]:
     power = np.asarray(est.power)
     sources, share = est.peak_source or ("sustained",) * len(profile.joints), est.impact_share
-    peak_speed, peak_accel = m.peak_speed(), m.peak_accel()
-    top, bottom = m.servo_angle.max(axis=0), m.servo_angle.min(axis=0)
+    peak_speed, peak_accel = m.speed, m.accel
+    top, bottom = m.top, m.bottom
     out = []
     for j, joint in enumerate(profile.joints):
         lo, hi = joint.servo.range

@@ -556,14 +556,18 @@ def closest(result: PairResult, time: np.ndarray) -> Clearance | None:
 
 
 def check_collisions(
-    profile: Profile, R: np.ndarray, p: np.ndarray, time: np.ndarray
+    profile: Profile, R: np.ndarray | None, p: np.ndarray | None, time: np.ndarray,
+    result: PairResult | None = None,
 ) -> tuple[list[Finding], Clearance | None]:
     """``collision`` errors, one per colliding pair in order of first contact; when none collide,
     a ``clearance`` info naming the closest pair. Also returns the closest pair.
 
-    R: (T, N, 3, 3) link frames; p: (T, N+1, 3) m chain points; time: (T,) s.
+    R: (T, N, 3, 3) link frames; p: (T, N+1, 3) m chain points; time: (T,) s; or ``result``, the
+    separations already computed (``gaitc.check.blocked.blocked_collisions``).
     """
-    result = separations(profile, R, p)
+    if result is None:
+        assert R is not None and p is not None, "link frames or separations are needed"
+        result = separations(profile, R, p)
     names = [link.name for link in profile.links]
     out: list[Finding] = []
     colliding = np.flatnonzero(result.first_hit >= 0)

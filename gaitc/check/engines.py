@@ -174,10 +174,20 @@ def estimator_torques(traj: Trajectory, profile: Profile, env: Environment, *, f
                       window: float = 0.02, frames: Frames | None = None,
                       progress: Callable[[int, int], None] | None = None) -> JointTorques:
     """The built-in estimator's torques (``gaitc.dynamics.estimate``), at the trajectory's samples;
-    a peak is an impact where the estimator says its window overlaps a landing's transient."""
+    a peak is an impact where the estimator says its window overlaps a landing's transient.
+
+    Without ``frames`` the estimator runs over time blocks (``gaitc.check.blocked``: the same
+    figures, in the memory of one block's work)."""
     from gaitc.dynamics import estimate
 
-    est = estimate(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
+    if frames is None:
+        from gaitc.check.blocked import blocked_outcome
+        from gaitc.dynamics.estimator import _validate, figures
+
+        _validate(traj, profile, friction_model, window)
+        est = figures(traj, env, friction_model, window, blocked_outcome(traj, profile, env, friction_model))
+    else:
+        est = estimate(traj, profile, env, friction_model=friction_model, window=window, frames=frames)
     weight = sum(link.mass for link in profile.links) * env.g
     return JointTorques(
         engine="estimator", time=np.asarray(traj.time, dtype=float), torque=est.torque,

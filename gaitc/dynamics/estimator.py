@@ -802,6 +802,7 @@ class _Outcome:
     normal: np.ndarray
     deferred: Callable[[], tuple[np.ndarray, np.ndarray, Frames]]  # link_force, link_moment, world
     impact: np.ndarray  # (T,) bool: samples within a landing's transient (``_transients``)
+    heading: np.ndarray | None = None  # (T,) rad, the floor frame's turn of the rest frame (spatial)
 
 
 # ============================================================================ spatial bodies
@@ -955,7 +956,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     moment_origin = ext_m + cross(np.broadcast_to(wcog[:, None, :], ext_f.shape), ext_f)
     normal = _to_links(split.normal, owner, partner, N)
     return _Outcome(both.torque, tail.torque, wcog, sol.required, sol.slip, pull, residual, normal,
-                    lambda: (ext_f, moment_origin, world), _transients(T, events, windows))
+                    lambda: (ext_f, moment_origin, world), _transients(T, events, windows), psi)
 
 
 def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[list[tuple]],
@@ -1064,6 +1065,17 @@ def estimate(traj: Trajectory, profile: Profile, env: Environment, *, friction_m
     frames:         ``link_frames(profile, traj.angles)`` when the caller has it already
     """
     _validate(traj, profile, friction_model, window)
+    return _figures(traj, env, friction_model, window, outcome(traj, profile, env, friction_model, frames))
+
+
+#: the per-sample results of an estimate before its figures (``outcome``); ``gaitc.check.blocked``
+#: computes them over time blocks and joins them
+Outcome = _Outcome
+
+
+def outcome(traj: Trajectory, profile: Profile, env: Environment, friction_model: str = "stick",
+            frames: Frames | None = None) -> _Outcome:
+    """The per-sample results of ``estimate`` (torques, supports, the CoG's travel, transients)."""
     if not isinstance(env, Environment):
         raise InputError(f"environment must be an Environment, not {type(env).__name__}")
     if frames is None or frames.samples != traj.samples:
@@ -1071,10 +1083,13 @@ def estimate(traj: Trajectory, profile: Profile, env: Environment, *, friction_m
     dt = 1.0 / traj.rate if traj.samples > 1 else 1.0
     robot = _robot(profile, frames, dt)
     if frames.pitch is not None:
-        out = _planar(traj, env, friction_model, robot)
-    else:
-        out = _spatial(traj, env, friction_model, robot)
-    return _figures(traj, env, friction_model, window, out)
+        return _planar(traj, env, friction_model, robot)
+    return _spatial(traj, env, friction_model, robot)
+
+
+def figures(traj: Trajectory, env: Environment, model: str, window: float, out: _Outcome) -> TorqueEstimate:
+    """The estimate of ``traj`` from its per-sample results ``out`` (the whole run's)."""
+    return _figures(traj, env, model, window, out)
 
 
 def _figures(traj: Trajectory, env: Environment, model: str, window: float, out: _Outcome) -> TorqueEstimate:

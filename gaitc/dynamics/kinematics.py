@@ -146,11 +146,13 @@ def joint_axis_indices(profile: Profile) -> np.ndarray:
         raise InputError(f"profile {profile.name}: joint axis {exc.args[0]!r} is not pitch or yaw") from None
 
 
-def link_frames(profile: Profile, angles: np.ndarray) -> Frames:
+def link_frames(profile: Profile, angles: np.ndarray, planar: bool | None = None) -> Frames:
     """Forward kinematics in the body (head link) frame, vectorised over time.
 
     profile: the robot; N = len(profile.links) links, J = N - 1 joints head first
     angles:  (T, J) rad joint angles, or (J,) for a single pose (then T = 1)
+    planar:  None: in the plane (``Frames.pitch``) when no yaw joint moves; False: in space
+             whatever the angles (a part of a trajectory computed as the whole one is)
     returns: Frames with R (T, N, 3, 3), p (T, N+1, 3) m, com (T, N, 3) m in the head frame
     """
     q = np.asarray(angles, dtype=float)
@@ -168,7 +170,7 @@ def link_frames(profile: Profile, angles: np.ndarray) -> Frames:
     masses = np.array([link.mass for link in profile.links], dtype=float)
     sizes = np.array([link.size for link in profile.links], dtype=float).reshape(N, 3)
     yaw = axes == 2
-    if not yaw.any() or not np.any(q[:, yaw]):
+    if planar is not False and (not yaw.any() or not np.any(q[:, yaw])):
         # every link turns about the head's y axis: R = Rot_y(sum of the pitch angles before it)
         theta = np.zeros((T, N))
         np.cumsum(np.where(yaw[None, :], 0.0, q), axis=1, out=theta[:, 1:])

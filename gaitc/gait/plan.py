@@ -201,7 +201,7 @@ def resolve(
     else:  # the duration, where it was given (the rate is the profile's)
         where = (motion.where("duration") if isinstance(motion, Mapping) and not is_sequence
                  else doc.where("sequence" if is_sequence else "motion"))
-    limits.refuse_oversize(samples, profile, where, f"{plan.duration:.6g} s at {final_rate:.6g} Hz")
+    limits.refuse_oversize(samples, profile, where, f"{plan.duration:.6g} s at {final_rate:.6g} Hz", final_rate)
     return plan
 
 
