@@ -1,11 +1,13 @@
-"""Peak memory of `gaitc check` per sample, beside the model gaitc.files.limits refuses oversized gaits by.
+"""Peak memory of `gaitc check`, beside the model gaitc.files.limits refuses oversized gaits by.
 
     python benchmarks/check_memory.py [--quick]
 
-Runs `gaitc check` in a fresh process at two durations per body and prints the peak RSS of each,
-the measured bytes per sample (the slope between the two) and what ``limits.check_bytes`` assumes
-for one sample. The model must not be below the measurement by much: a gait it accepts must fit in
-``limits.MAX_CHECK_BYTES``. Spatial bodies grow about as links^3 per sample, planar ones as links.
+Runs `gaitc check` in a fresh process at two durations per body (both many check blocks long) and
+prints the peak RSS of each, the measured bytes per sample (the slope between the two: what the
+blocked check keeps per sample, gaitc.check.blocked) beside the model's slope, and the model's
+whole figure (``limits.check_bytes``: kept bytes plus one block's work) beside the longer run's peak
+less the process's start (``python -c "import numpy"``). The model must not be below the
+measurement by much: a gait it accepts must fit in ``limits.MAX_CHECK_BYTES``.
 """
 
 from __future__ import annotations
@@ -56,18 +58,27 @@ def main() -> None:
     if quick:
         cases = cases[:2]
     rate = 100
-    print("| body | links | measured B/sample | model B/sample | model / measured |")
-    print("|---|---:|---:|---:|---:|")
+    base_code = "import resource, subprocess, sys; subprocess.run([sys.executable, '-c', 'import numpy'])"
+    base = float(subprocess.run([sys.executable, "-c", base_code + "; print(resource.getrusage("
+                                 "resource.RUSAGE_CHILDREN).ru_maxrss)"], capture_output=True, text=True,
+                                check=True).stdout.strip()) * 1024
+    print("| body | links | measured B/sample | model B/sample | peak - start MB | model MB | model / measured |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
-        for gait, base, links, planar in cases:
-            path = _body(base, links, planar, Path(tmp))
-            short, long = (10, 40) if links <= 16 else (5, 20)
+        for gait, body, links, planar in cases:
+            path = _body(body, links, planar, Path(tmp))
+            prof = load_profile(path)
+            short, long = (200, 800) if links <= 16 else (40, 160)
             rss = [_peak_rss(["check", gait, "--profile", str(path), "--rate", str(rate), "--duration", str(d)])
                    for d in (short, long)]
-            measured = (rss[1] - rss[0]) / ((long - short) * rate)
-            model = limits.check_bytes(1, load_profile(path))
+            n_short, n_long = short * rate + 1, long * rate + 1
+            measured = (rss[1] - rss[0]) / (n_long - n_short)
+            grown = limits.check_bytes(n_long, prof, rate) - limits.check_bytes(n_short, prof, rate)
+            model = grown / (n_long - n_short)
+            whole = limits.check_bytes(n_long, prof, rate)
             kind = "planar" if planar else "spatial"
-            print(f"| {kind} ({base}) | {links} | {measured:,.0f} | {model:,.0f} | {model / measured:.2f} |")
+            print(f"| {kind} ({body}) | {links} | {measured:,.0f} | {model:,.0f} | {(rss[1] - base) / 2**20:,.0f} | "
+                  f"{whole / 2**20:,.0f} | {whole / max(rss[1] - base, 1.0):.2f} |")
     print(f"\nlimits: {limits.MAX_SAMPLES:,} samples, {limits.MAX_CHECK_BYTES / 2**30:g} GiB of check memory")
 
 

@@ -80,6 +80,8 @@ def _run(args: list[str], timeout: float = 3600) -> tuple[int, float, float, flo
 LONG_CHECK = ["check", "traveling-wave", "--profile", "chen2007-planar", "--duration", "3600", "--rate", "100"]
 LONG_COMPILE = ["compile", "traveling-wave", "--profile", "chen2007-planar", "--rate", "1000", "--duration", "600",
                 "--target", "csv"]
+HOUR_COMPILE = ["compile", "traveling-wave", "--profile", "chen2007-planar", "--rate", "1000", "--duration", "3600",
+                "--target", "csv"]
 
 
 def memory_figures(quick: bool = False) -> list[Figure]:
@@ -97,6 +99,11 @@ def memory_figures(quick: bool = False) -> list[Figure]:
             ok = code in (0, 1)  # 1: the check found a violation, the run itself completed
             measured = f"{rss / MB:.0f} MB peak RSS, {cpu:.1f} s CPU" + ("" if ok else f", exit {code}: {said}")
             rows.append(Figure(label, measured, f"< {goal_mb} MB", None if quick else ok and rss < goal_mb * MB))
+        if not quick:  # 1 h at 1 kHz (3.6 M samples) compiles: accepted by the plan and written
+            code, cpu, _, rss, said = _run([*GAITC, *HOUR_COMPILE, "-o", out])
+            measured = f"exit {code}, {rss / MB:.0f} MB peak RSS, {cpu:.0f} s CPU" + ("" if code == 0 else f": {said}")
+            rows.append(Figure("gaitc " + " ".join(HOUR_COMPILE) + " -o OUT.csv", measured, "compiles (exit 0)",
+                               code == 0))
     return rows
 
 

@@ -13,13 +13,13 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from gaitc.files import builtin, limits
 from gaitc.check import blocked, resolve_environment, run_checks
 from gaitc.check.collision import check_collisions, separations
-from gaitc.gait.compiler import compile_gait
 from gaitc.dynamics.estimator import estimate, outcome
 from gaitc.dynamics.kinematics import link_frames
+from gaitc.files import builtin, limits
 from gaitc.files.profile import load_profile
+from gaitc.gait.compiler import compile_gait
 
 RATE = 40.0
 

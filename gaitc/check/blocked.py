@@ -25,11 +25,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gaitc.check.collision import PairResult, separations
 from gaitc.types import Profile, Trajectory
+
+if TYPE_CHECKING:
+    from gaitc.dynamics.estimator import Outcome
 
 #: agreement at a seam: relative to the largest |value| of the compared samples
 SEAM_RTOL = 1e-6
@@ -183,8 +187,9 @@ class _Joiner:
 
     def __init__(self, T: int) -> None:
         self.T = T
-        self.first = None
-        self.prev = None  # (outcome, its first sample, its turn, its shift) of the last block added
+        self.first: Outcome | None = None
+        # (outcome, its first sample, its turn, its shift) of the last block added
+        self.prev: tuple[Outcome, int, float, np.ndarray] | None = None
 
     def _allocate(self, out) -> None:
         T, J, N = self.T, out.torque.shape[1], out.normal.shape[1]
@@ -203,7 +208,7 @@ class _Joiner:
         if self.prev is not None:
             p_out, p_off, p_turn, p_shift = self.prev
             at, here = lo - p_off, lo - off
-            if self.heading is not None:
+            if self.heading is not None and p_out.heading is not None and out.heading is not None:
                 turn = float(p_out.heading[at] + p_turn - out.heading[here])
             seam = _turned(p_out.cog[at:at + 1], p_turn)[0] + p_shift
             shift = seam - _turned(out.cog[here:here + 1], turn)[0]
@@ -219,12 +224,13 @@ class _Joiner:
         self.pull[lo:hi] = _turned(out.pull[k], turn)
         self.residual[lo:hi, :3] = _turned(out.residual[k, :3], turn)
         self.residual[lo:hi, 3:] = _turned(out.residual[k, 3:], turn)
-        if self.heading is not None:
+        if self.heading is not None and out.heading is not None:
             self.heading[lo:hi] = out.heading[k] + turn
         self.prev = (out, off, turn, shift)
 
-    def result(self):
+    def result(self) -> Outcome:
         self.prev = None
+        assert self.first is not None, "no block was added"
         return replace(self.first, torque=self.torque, torque_tail=self.tail, cog=self.cog, required=self.required,
                        slip=self.slip, pull=self.pull, residual=self.residual, normal=self.normal,
                        impact=self.impact, heading=self.heading, deferred=_no_deferred)
