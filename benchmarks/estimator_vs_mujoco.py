@@ -2,7 +2,9 @@
 
     python benchmarks/estimator_vs_mujoco.py [--all]
     python benchmarks/estimator_vs_mujoco.py --matrix [--quick] [--half tuning|held-out] [--cache DIR]
+    python benchmarks/estimator_vs_mujoco.py --series "flapping #0"
 
+``--series CASE``: one matrix case step by step around its largest sustained peak (``series``).
 ``--matrix``: the fidelity matrix of issue 12 (``MATRIX``, below): bodies and gaits the estimator
 was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 20 ms sustained
 peak), with the goal figures per case, per half and per gait family. ``--cache DIR`` keeps
@@ -332,6 +334,64 @@ def matrix(quick: bool, half: str | None, cache: Path | None = None) -> None:
     print(f"\n(MuJoCo CPU {sum(o.seconds for o in done):.0f} s)")
 
 
+def series(name: str, span: float = 0.06) -> None:
+    """``--series "flapping #0"``: what happens at the case's largest sustained peak, step by step.
+
+    Runs MuJoCo on the case (the strength ``run_case`` would use first) recording every step's
+    joint torques and per-link floor normal force (``mj_contactForce``), and prints around the
+    largest joint's sustained peak, every 2 ms: that joint's torque (raw and 20 ms-averaged) beside
+    the estimator's sustained torque, and each link's normal force (MuJoCo 20 ms-averaged, then the
+    estimator's). Where a landing's impulse goes and how the joint carries it shows here.
+    """
+    from gaitc.sim import run as sim_run
+    from gaitc.sim.mjcf import SimSettings
+
+    family, _, number = name.rpartition(" #")
+    case = next((c for c in matrix_cases() if c.family == family and str(c.number) == number), None)
+    if case is None:
+        print(f"no case {name!r}; cases are named like 'flapping #0' (families: {', '.join(FAMILIES)})")
+        return
+    profile = matrix_profile(case)
+    traj = matrix_trajectory(case, profile)
+    settings = SimSettings(timestep=_timestep(profile))
+    prep = sim_run.prepare(traj, profile, settings)
+    model = sim_run._Model(profile, settings, prep.scene, prep.friction, prep.slope)
+    model.set_state(prep.start)
+    mj, m, d = model.mj, model.m, model.d
+    steps = prep.ctrl.shape[0]
+    torque = np.zeros((steps, model.J))
+    normal = np.zeros((steps, model.n))
+    f6 = np.zeros(6)
+    for i in range(steps):
+        d.ctrl[:] = prep.ctrl[i]
+        mj.mj_step(m, d)
+        torque[i] = d.actuator_force
+        for c in range(d.ncon):
+            a, b = model.role[d.contact.geom1[c]], model.role[d.contact.geom2[c]]
+            if min(a, b) < 0 <= max(a, b):
+                mj.mj_contactForce(m, d, c, f6)
+                normal[i, max(a, b)] += f6[0]
+    dt = settings.timestep
+    w = max(1, round(0.02 / dt))
+    kernel = np.ones(w) / w
+    smooth = np.stack([np.convolve(x, kernel, mode="same") for x in torque.T], axis=1)
+    nsmooth = np.stack([np.convolve(x, kernel, mode="same") for x in normal.T], axis=1)
+    est = estimate(traj, profile, Environment.from_meta(traj.meta))
+    j = int(np.abs(smooth).max(axis=0).argmax())
+    k = int(np.abs(smooth[:, j]).argmax())
+    print(f"# {case.label}\n\njoint {j + 1}: MuJoCo's sustained peak {abs(smooth[k, j]):.3f} N m at "
+          f"{prep.time[k]:.3f} s; the estimator's {est.peak_torque[j]:.3f} N m at {est.peak_time[j]:.3f} s\n")
+    print("| t s | MuJoCo raw | MuJoCo 20 ms | estimator | MuJoCo N per link (20 ms) | estimator N per link |")
+    print("|---|---|---|---|---|---|")
+    for t in np.arange(prep.time[k] - span / 2, prep.time[k] + span / 2, 0.002):
+        i, e = int(round(t / dt)), int(round(t * traj.rate))
+        if not (0 <= i < steps and 0 <= e < traj.samples):
+            continue
+        print(f"| {t:.3f} | {torque[i, j]:.3f} | {smooth[i, j]:.3f} | {est.sustained_torque[e, j]:.3f} | "
+              + " ".join(f"{v:.1f}" for v in nsmooth[i]) + " | " + " ".join(f"{v:.1f}" for v in est.normal_force[e])
+              + " |")
+
+
 def main() -> None:
     try:
         import mujoco  # noqa: F401
@@ -339,6 +399,9 @@ def main() -> None:
         print("MuJoCo is not installed (pip install gaitc[sim]): nothing to compare against")
         return
     args = sys.argv[1:]
+    if "--series" in args:
+        series(args[args.index("--series") + 1])
+        return
     if "--matrix" in args:
         half = args[args.index("--half") + 1] if "--half" in args else None
         cache = Path(args[args.index("--cache") + 1]) if "--cache" in args else None
