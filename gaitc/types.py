@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
@@ -503,6 +503,14 @@ class Kind:
     presets: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
 
 
+class ToUnits(Protocol):
+    """A wire target's ``to_units``: angles (T, J) rad -> (T, J) ints in its unit; ``time`` (T,) s
+    names the first sample out of range, ``clamp`` clips to the range instead of refusing."""
+
+    def __call__(self, angles: np.ndarray, profile: Profile, *, time: np.ndarray | None = None,
+                 clamp: bool = False) -> np.ndarray: ...
+
+
 @dataclass(frozen=True)
 class Target:
     """One output format.
@@ -530,7 +538,7 @@ class Target:
     render: Callable[[Trajectory, Profile], bytes]
     encode_frame: Callable[[np.ndarray, Profile], bytes] | None = None
     bytes_per_frame: Callable[[Profile], int] | None = None
-    to_units: Callable[[np.ndarray, Profile], np.ndarray] | None = None
+    to_units: ToUnits | None = None
     stream: Callable[[Trajectory, Profile], Iterator[bytes]] | None = None
     stream_checked: Callable[[Trajectory, Profile, Mapping[str, Any] | None], Iterator[bytes]] | None = None
 

@@ -20,7 +20,7 @@ from gaitc.errors import ExitCode
 from gaitc.files.profile import load_profile
 from gaitc.stream import safety, session
 from gaitc.stream.progress import Progress
-from gaitc.stream.transport import TransportError
+from gaitc.stream.transport import NullTransport, TransportError
 from tests.helpers import FakeClock, bus_snake_yaml, trajectory_of, with_controller
 from tests.test_stream_e2e import (
     Emulator,
@@ -64,7 +64,7 @@ def spatial():
     return load_profile("chen2007-spatial")
 
 
-class Recorder:
+class Recorder(NullTransport):
     """A line that keeps every write; ``vanish_at``: the write (0-based) at which the port goes away."""
 
     name = "recorder"

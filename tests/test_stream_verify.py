@@ -17,6 +17,7 @@ import pytest
 
 from gaitc.files.profile import load_profile
 from gaitc.stream import session
+from gaitc.stream.transport import NullTransport
 from gaitc.stream.verify import ControllerError, Verifier, bus_exchange
 from tests.helpers import FakeClock, run_cli, trajectory_of, with_controller
 from tests.test_stream_e2e import Emulator, run_stream, write_sequence
@@ -144,7 +145,7 @@ def test_dynamixel1_checksum_and_id(dxl2) -> None:
         v.feed(status1(2, 0)[:-1] + b"\x00", 0.31)
 
 
-class Answering:
+class Answering(NullTransport):
     """A line that answers every write with ``reply(written)``."""
 
     name = "answering"

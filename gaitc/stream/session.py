@@ -19,6 +19,7 @@ import gc
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,9 +28,12 @@ from gaitc.stream import safety
 from gaitc.stream.progress import Progress
 from gaitc.stream.schedule import Scheduler, Stopped, max_rate
 from gaitc.stream.signals import Abort, Interrupts, exit_code
-from gaitc.stream.transport import TransportError, WriteCancelled
+from gaitc.stream.transport import Transport, TransportError, WriteCancelled
 from gaitc.stream.verify import INTERVAL, ControllerError, StatusReader, Verifier, bus_exchange, supported
 from gaitc.types import Profile, Trajectory
+
+if TYPE_CHECKING:
+    from gaitc.targets import Target
 
 __all__ = ["Interrupts", "Plan", "Result", "build_plan", "check_line_budget", "run_stream", "stream_profile"]
 
@@ -55,12 +59,13 @@ def stream_profile(profile: Profile, *, protocol: str | None = None, baud: int |
     return replace(profile, controller=replace(profile.controller, **changes)) if changes else profile
 
 
-def wire_target(profile: Profile):
+def wire_target(profile: Profile) -> Target:
     """The wire target of the profile's protocol (an InputError for file targets)."""
     from gaitc.targets import TARGETS, get_target
 
     target = get_target(profile.controller.protocol)
-    if target.kind != "wire" or target.encode_frame is None or target.to_units is None:
+    if target.kind != "wire" or target.encode_frame is None or target.to_units is None \
+            or target.bytes_per_frame is None:
         wires = [name for name, t in TARGETS if t.kind == "wire"]
         raise InputError(f"{target.name!r} is a file target; streaming needs a wire protocol: "
                          f"{', '.join(wires)}")
@@ -78,7 +83,7 @@ class Plan:
     """
 
     profile: Profile
-    target: object
+    target: Target
     rate: float
     angles: np.ndarray
     units: np.ndarray
@@ -127,11 +132,17 @@ def build_plan(traj: Trajectory, profile: Profile, *, loops: int = 1, force: boo
         segments.append((name, first, first + len(block)))
         first += len(block)
     angles = np.concatenate([block for _, block in pieces], axis=0)
-    units = np.asarray(target.to_units(angles, profile, clamp=force))
-    _guard_units(units, profile, target.unit)
-    frames = [target.encode_frame(row, profile) for row in units]
+    units, frames = _encode(target, angles, profile, clamp=force)
     return Plan(profile, target, rate, angles, units, frames, segments, start, start_from, force, clamped,
                 traj, loops)
+
+
+def _encode(target: Target, angles: np.ndarray, profile: Profile, clamp: bool) -> tuple[np.ndarray, list[bytes]]:
+    """(units (N, J), the N frames) of ``angles`` (N, J) rad on a wire target, the units' range guarded."""
+    assert target.to_units is not None and target.encode_frame is not None  # a wire target (wire_target)
+    units = np.asarray(target.to_units(angles, profile, clamp=clamp))
+    _guard_units(units, profile, target.unit)
+    return units, [target.encode_frame(row, profile) for row in units]
 
 
 def _guard_size(frames: int, joints: int, loops: int, rate: float) -> None:
@@ -170,7 +181,9 @@ def _guard_units(units: np.ndarray, profile: Profile, unit: str) -> None:
 
 def line_need(profile: Profile, rate: float, verify: bool = False) -> tuple[float, float, int]:
     """(bytes/s the stream needs, bytes/s the 8N1 line carries, bytes per frame) at ``rate`` Hz."""
-    size = int(wire_target(profile).bytes_per_frame(profile))
+    bytes_per_frame = wire_target(profile).bytes_per_frame
+    assert bytes_per_frame is not None  # a wire target (wire_target)
+    size = int(bytes_per_frame(profile))
     extra = Verifier(profile).query_line_bytes() / INTERVAL if verify and supported(
         profile.controller.protocol) else 0.0
     return size * rate + extra, profile.controller.baud / 10.0, size
@@ -208,7 +221,7 @@ class Result:
     plan: Plan | None = None
 
 
-def read_start_pose(transport: object, profile: Profile) -> np.ndarray | None:
+def read_start_pose(transport: Transport, profile: Profile) -> np.ndarray | None:
     """Bus servos: their Present Position as joint angles (J,) rad, or None if any does not answer."""
     from gaitc.protocols import dynamixel as dxl
     from gaitc.targets import calibration
@@ -226,13 +239,13 @@ def read_start_pose(transport: object, profile: Profile) -> np.ndarray | None:
     return calibration.from_units(np.array([ticks], dtype=float), profile, "ticks")[0]
 
 
-def set_torque(transport: object, profile: Profile, on: bool, verify: bool) -> None:
+def set_torque(transport: Transport, profile: Profile, on: bool, verify: bool) -> None:
     """Torque on or off on every servo (``safety.torque_packets``); with ``verify`` each Dynamixel
     status packet must come back clean (the other protocols never answer these writes)."""
     protocol = profile.controller.protocol
     for packet in safety.torque_packets(profile, on):
         if not verify or protocol not in safety.BUS_PROTOCOLS:
-            transport.write(packet)  # type: ignore[attr-defined]
+            transport.write(packet)
             continue
         status = bus_exchange(transport, packet, protocol)
         ident = packet[4] if protocol == "dynamixel2" else packet[2]
@@ -244,10 +257,10 @@ def set_torque(transport: object, profile: Profile, on: bool, verify: bool) -> N
             raise ControllerError(f"servo ID {ident} refused Torque Enable: "
                                   f"{describe_dxl_error(protocol, status.error)}")
     if not verify and protocol in safety.BUS_PROTOCOLS:
-        transport.read_for(0.02)  # type: ignore[attr-defined]  # drop the status replies
+        transport.read_for(0.02)  # drop the status replies
 
 
-def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress: Progress | None = None,
+def run_stream(plan: Plan, transport: Transport, *, verify: bool = False, progress: Progress | None = None,
                stop: Callable[[], bool] = lambda: False, dry_run: bool = False,
                clock: Callable[[], float] = time.perf_counter,
                sleep: Callable[[float], None] = time.sleep) -> Result:
@@ -267,7 +280,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
     reader = StatusReader(protocol) if protocol in safety.BUS_PROTOCOLS else None
 
     def send(data: bytes) -> None:
-        transport.write(data)  # type: ignore[attr-defined]
+        transport.write(data)
 
     def after(k: int) -> None:
         last_sent[0] = k
@@ -275,12 +288,12 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
 
     def idle(due: float) -> None:
         now = clock()
-        data = transport.read_available()  # type: ignore[attr-defined]
+        data = transport.read_available()
         if verifier is not None:
             verifier.feed(data, now)
             if verifier.due(now) and due - now > 0.002:
                 query = verifier.query_bytes()
-                transport.write(query)  # type: ignore[attr-defined]
+                transport.write(query)
                 extra_bytes[0] += len(query)
                 verifier.sent(now)
         elif reader is not None and data:
@@ -303,7 +316,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
         if verifier is not None:  # a last look: an error in the final frames must not go unseen
             if not verifier.pending:
                 query = verifier.query_bytes()
-                transport.write(query)  # type: ignore[attr-defined]
+                transport.write(query)
                 extra_bytes[0] += len(query)  # every query's bytes, as the summary's count says
                 verifier.sent(clock())
             verifier.wait_reply(transport, clock, sleep)
@@ -311,7 +324,7 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
         outcome, code, message = _classify(exc, getattr(stop, "signal", None))
         cut = isinstance(exc, WriteCancelled) and exc.blocked
         aborted = isinstance(exc, Abort) and exc.second
-        if cut:
+        if isinstance(exc, WriteCancelled) and cut:
             message += f" during a blocked write ({exc.sent} of {exc.size} bytes went out)"
         if outcome == "vanished":
             message += "; no stop state could be sent (the port is gone)"
@@ -323,9 +336,8 @@ def run_stream(plan: Plan, transport: object, *, verify: bool = False, progress:
             message += note
     if outcome != "vanished" and not aborted and not dry_run and profile.controller.torque_after == "off" \
             and protocol in safety.TORQUE_OFF_PROTOCOLS:
-        resume = getattr(transport, "resume", None)
-        if resume is not None and getattr(transport, "cancelled", False):  # a signal came before any frame
-            resume(STOP_WRITE_TIMEOUT)
+        if transport.cancelled:  # a signal came before any frame
+            transport.resume(STOP_WRITE_TIMEOUT)
         try:
             set_torque(transport, profile, False, False)
         except (KeyboardInterrupt, WriteCancelled):
@@ -353,7 +365,7 @@ def _no_gc():
             gc.enable()
 
 
-def _start_bus(plan: Plan, transport: object, verify: bool, progress: Progress) -> Plan:
+def _start_bus(plan: Plan, transport: Transport, verify: bool, progress: Progress) -> Plan:
     """Bus servos: torque on, then plan the approach from where the servos really are."""
     set_torque(transport, plan.profile, True, verify)
     pose = read_start_pose(transport, plan.profile)
@@ -379,34 +391,31 @@ def _classify(exc: BaseException, signal_name: str | None = None) -> tuple[str, 
     return "io", int(ExitCode.HARDWARE), str(exc)
 
 
-def _send_stop_state(plan: Plan, transport: object, last: int, clock: Callable[[], float],
+def _send_stop_state(plan: Plan, transport: Transport, last: int, clock: Callable[[], float],
                      sleep: Callable[[float], None], outcome: str) -> tuple[int, str, bool]:
     """The defined end after a failure: hold the last pose (sent again) or go home slowly.
     Returns (frames sent, the note for the message, whether a second signal aborted it). ``outcome``
     ``timeout``: the line was stuck (a write timed out or a signal cut it), so its queued output is
     dropped first."""
     profile = plan.profile
-    resume = getattr(transport, "resume", None)
-    if resume is not None:  # a stop signal refused writes from the moment it came
-        resume(STOP_WRITE_TIMEOUT if outcome == "timeout" else None)
+    # a stop signal refused writes from the moment it came
+    transport.resume(STOP_WRITE_TIMEOUT if outcome == "timeout" else None)
     if outcome == "timeout":
-        transport.discard_output()  # type: ignore[attr-defined]
+        transport.discard_output()
         if profile.controller.protocol == "ssc32":
             plan_prefix = b"\x1b"  # ESC cancels a command line cut short by the timeout
             try:
-                transport.write(plan_prefix)  # type: ignore[attr-defined]
+                transport.write(plan_prefix)
             except HardwareError:
                 return 0, "; the stop state could not be sent", False
             except (KeyboardInterrupt, WriteCancelled):
                 return 0, "; the stop state was cut short by a second signal", True
     angles = safety.stop_frames(plan.angles[last], profile, plan.rate)
-    units = plan.target.to_units(angles, profile, clamp=True)
-    _guard_units(np.asarray(units), profile, plan.target.unit)
-    frames = [plan.target.encode_frame(row, profile) for row in units]
+    _, frames = _encode(plan.target, angles, profile, clamp=True)
     scheduler = Scheduler(plan.rate, clock=clock, sleep=sleep)
     state = "going home" if profile.controller.end == "home" else "holding the last pose"
     try:
-        scheduler.run(frames, lambda b: transport.write(b))  # type: ignore[attr-defined]
+        scheduler.run(frames, lambda b: transport.write(b))
     except (KeyboardInterrupt, WriteCancelled):
         return scheduler.stats.sent, f"; stop state ({state}) cut short by a second signal", True
     except HardwareError as exc:
@@ -414,7 +423,7 @@ def _send_stop_state(plan: Plan, transport: object, last: int, clock: Callable[[
     return scheduler.stats.sent, f"; stop state sent ({state}, {scheduler.stats.sent} frame(s))", False
 
 
-def _summary(plan: Plan, transport: object, stats: dict, outcome: str, message: str, verify: bool,
+def _summary(plan: Plan, transport: Transport, stats: dict, outcome: str, message: str, verify: bool,
              verifier: Verifier | None, last: int, stop_sent: int, extra_bytes: int, dry_run: bool) -> dict:
     ctrl = plan.profile.controller
     need, have, size = line_need(plan.profile, plan.rate, verify)
@@ -423,7 +432,7 @@ def _summary(plan: Plan, transport: object, stats: dict, outcome: str, message: 
         "ok": outcome == "completed",
         "outcome": outcome,
         "message": message or "completed",
-        "port": getattr(transport, "name", ""),
+        "port": transport.name,
         "dry_run": dry_run,
         "protocol": ctrl.protocol,
         "baud": ctrl.baud,

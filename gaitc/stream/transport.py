@@ -57,9 +57,13 @@ class TransportError(HardwareError):
 
 
 class Transport(Protocol):
-    """What streaming needs from a line."""
+    """What streaming needs from a line (``SerialTransport``, ``NullTransport`` and the tests' lines).
+
+    cancelled: a ``cancel_write`` came and no ``resume`` since (every write is refused meanwhile)
+    """
 
     name: str
+    cancelled: bool
 
     def write(self, data: bytes) -> None: ...
 
@@ -68,6 +72,8 @@ class Transport(Protocol):
     def resume(self, write_timeout: float | None = None) -> None: ...
 
     def read_available(self) -> bytes: ...
+
+    def read_for(self, seconds: float, until: int | None = None) -> bytes: ...
 
     def discard_output(self) -> None: ...
 
@@ -270,6 +276,8 @@ class SerialTransport:
 
 class NullTransport:
     """The ``--dry-run`` line: counts what it is given, sends nothing, never answers."""
+
+    cancelled = False
 
     def __init__(self) -> None:
         self.name = "(dry run)"

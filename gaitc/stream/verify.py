@@ -22,9 +22,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from gaitc.errors import HardwareError
 from gaitc.types import Profile
+
+if TYPE_CHECKING:
+    from gaitc.protocols.dynamixel import Status
+    from gaitc.stream.transport import Transport
 
 SUPPORTED = ("maestro", "pololu", "dynamixel2", "dynamixel1")
 INTERVAL = 0.2  # s between queries
@@ -51,11 +56,11 @@ class StatusReader:
         self.junk = 0  # bytes outside any packet
         self.last_bad: bytes = b""
 
-    def feed(self, data: bytes) -> list:
+    def feed(self, data: bytes) -> list[Status]:
         from gaitc.protocols import dynamixel as dxl
 
         self.buf += data
-        out = []
+        out: list[Status] = []
         header = dxl.HEADER2 if self.protocol == "dynamixel2" else dxl.HEADER1
         length = dxl.packet2_length if self.protocol == "dynamixel2" else dxl.packet1_length
         parse = dxl.parse_status2 if self.protocol == "dynamixel2" else dxl.parse_status1
@@ -187,42 +192,42 @@ class Verifier:
             names = ", ".join(maestro.error_names(register)) or "unknown bits"
             raise ControllerError(f"the Maestro reports errors: {names} (error register 0x{register:04X})")
 
-    def _status(self, status: object) -> None:
-        ident = status.id  # type: ignore[attr-defined]
+    def _status(self, status: Status) -> None:
+        ident = status.id
         if self._pending_since is None:
             raise ControllerError(f"a status packet from ID {ident} that nobody asked for")
         if ident != self._asked:
             raise ControllerError(f"a Ping of servo ID {self._asked} was answered by ID {ident}")
         want = 3 if self.protocol == "dynamixel2" else 0  # model number (2) + firmware (1); 1.0: none
-        got = len(status.params)  # type: ignore[attr-defined]
+        got = len(status.params)
         if got != want:
             raise ControllerError(f"servo ID {ident} answered a Ping with {got} parameter byte(s), "
                                   f"not {want}: not a Ping status")
         self.replies += 1
         self._pending_since = None
-        error = status.error  # type: ignore[attr-defined]
+        error = status.error
         if error:
-            raise ControllerError(f"servo ID {status.id} reports: "  # type: ignore[attr-defined]
+            raise ControllerError(f"servo ID {status.id} reports: "
                                   f"{describe_dxl_error(self.protocol, error)}")
 
-    def wait_reply(self, transport: object, now_fn=time.perf_counter, sleep=time.sleep) -> None:
+    def wait_reply(self, transport: Transport, now_fn=time.perf_counter, sleep=time.sleep) -> None:
         """Block until the pending reply has come (or ``timeout`` on ``now_fn``'s clock): the last
         check of a stream."""
         while self._pending_since is not None:
-            self.feed(transport.read_available(), now_fn())  # type: ignore[attr-defined]
+            self.feed(transport.read_available(), now_fn())
             sleep(0.0005)
 
 
-def bus_exchange(transport: object, packet: bytes, protocol: str, timeout: float = 0.1) -> object | None:
+def bus_exchange(transport: Transport, packet: bytes, protocol: str, timeout: float = 0.1) -> Status | None:
     """Send one instruction to one servo and return its status packet: a whole one, good CRC or
     checksum, from the servo addressed (None: no such answer within ``timeout`` s)."""
     reader = StatusReader(protocol)
     ident = packet[4] if protocol == "dynamixel2" else packet[2]
-    transport.write(packet)  # type: ignore[attr-defined]
+    transport.write(packet)
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        for status in reader.feed(transport.read_available()):  # type: ignore[attr-defined]
-            if status.id == ident:  # type: ignore[attr-defined]
+        for status in reader.feed(transport.read_available()):
+            if status.id == ident:
                 return status
         time.sleep(0.0005)
     return None
