@@ -45,7 +45,7 @@ class Quantity(click.ParamType):
                  positive: bool = False) -> None:
         self.dimension = dimension
         self.name = dimension
-        self.limits = {"minimum": minimum, "maximum": maximum, "positive": positive}
+        self.minimum, self.maximum, self.positive = minimum, maximum, positive
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
         from gaitc.files.reader import limit_problem
@@ -53,7 +53,8 @@ class Quantity(click.ParamType):
 
         where = Location(option_name(param, self.name))
         number = parse_quantity(value, self.dimension, where)
-        problem = limit_problem(number, value, self.dimension, **self.limits)  # type: ignore[arg-type]
+        problem = limit_problem(number, value, self.dimension, minimum=self.minimum, maximum=self.maximum,
+                                positive=self.positive)
         if problem:
             raise InputError(problem, where)
         return number

@@ -5,7 +5,7 @@ option). Each entry is keyword arguments of ``Reader.quantity`` / ``Quantity``."
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypedDict
 
 from gaitc.errors import InputError, Location
 
@@ -13,12 +13,21 @@ if TYPE_CHECKING:
     from gaitc.files.reader import Reader
     from gaitc.types import Profile
 
-RATE = {"positive": True, "maximum": 10_000.0}  # sample rate, Hz
-DURATION = {"positive": True}  # s; the sample-count bound (MAX_SAMPLES below) limits it with the rate
-FRICTION = {"minimum": 0.0, "maximum": 5.0}  # Coulomb mu of the floor
-SLOPE = {"minimum": -math.radians(60), "maximum": math.radians(60)}  # floor incline, rad
-BLEND = {"minimum": 0.0, "maximum": 3600.0}  # s
-WINDOW = {"minimum": 0.0, "maximum": 1.0}  # torque averaging window, s (and shorter than the gait)
+
+class Limits(TypedDict, total=False):
+    """Keyword arguments of ``Reader.quantity`` / ``Quantity``: the bounds of one value."""
+
+    minimum: float
+    maximum: float
+    positive: bool
+
+
+RATE: Limits = {"positive": True, "maximum": 10_000.0}  # sample rate, Hz
+DURATION: Limits = {"positive": True}  # s; the sample-count bound (MAX_SAMPLES below) limits it with the rate
+FRICTION: Limits = {"minimum": 0.0, "maximum": 5.0}  # Coulomb mu of the floor
+SLOPE: Limits = {"minimum": -math.radians(60), "maximum": math.radians(60)}  # floor incline, rad
+BLEND: Limits = {"minimum": 0.0, "maximum": 3600.0}  # s
+WINDOW: Limits = {"minimum": 0.0, "maximum": 1.0}  # torque averaging window, s (and shorter than the gait)
 
 MAX_SAMPLES = 10_000_000  # samples in one trajectory (2.8 h at 1 kHz)
 MAX_CHECK_BYTES = 4 * 2**30  # memory the check of one trajectory may take

@@ -79,15 +79,14 @@ class Reader:
         """``allowed`` None accepts any key (the caller checks them). ``misplaced``: keys that are
         known elsewhere but wrong here, each with the message that says where it belongs."""
         self.mapping = mapping
-        self.allowed = tuple(allowed) if allowed is not None else None
+        self.allowed = known = tuple(allowed) if allowed is not None else None
         self.errors: list[InputError] = [] if errors is None else errors
-        for key in mapping if self.allowed is not None else ():
+        for key in mapping if known is not None else ():
             if misplaced and key in misplaced:
                 self.error(misplaced[key], key)
-            elif key not in self.allowed:
+            elif known is not None and key not in known:
                 self.error(
-                    f"unknown key {key!r}{did_you_mean(str(key), self.allowed)}; "
-                    f"allowed here: {', '.join(self.allowed)}",
+                    f"unknown key {key!r}{did_you_mean(str(key), known)}; allowed here: {', '.join(known)}",
                     key,
                 )
 
@@ -156,14 +155,17 @@ class Reader:
         return value
 
     def quantity_list(
-        self, key: str, dimension: str, length: int | None = None, *, required: bool = False, **limits: float
+        self, key: str, dimension: str, length: int | None = None, *, required: bool = False,
+        minimum: float | None = None, maximum: float | None = None, positive: bool = False,
     ) -> list[float] | None:
         """A list of quantities (optionally of a fixed length)."""
         seq = self.sequence(key, required=required, length=length)
         if seq is None:
             return None
-        values = [self.value_quantity(item, dimension, seq.where(i), **limits) for i, item in enumerate(seq)]
-        return None if any(v is None for v in values) else values  # type: ignore[return-value]
+        values = [self.value_quantity(item, dimension, seq.where(i), minimum, maximum, positive)
+                  for i, item in enumerate(seq)]
+        read = [v for v in values if v is not None]
+        return read if len(read) == len(values) else None
 
     def sequence(self, key: str, *, required: bool = False, length: int | None = None) -> Sequence | None:
         if key not in self.mapping:

@@ -31,13 +31,19 @@ import copy
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from gaitc.errors import InputError, Location
 from gaitc.files import builtin, limits
 from gaitc.files.reader import Given, Reader, given
-from gaitc.files.source import Mapping, read_yaml
+from gaitc.files.source import Mapping, Sequence, read_yaml
 from gaitc.kinds import KINDS
 from gaitc.types import Motion, Plan, Profile, Segment
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+    from gaitc.files.limits import Limits
 
 DEFAULT_PROFILE = "chen2007-spatial"
 DEFAULT_BLEND = 1.0
@@ -170,9 +176,10 @@ def resolve(
         seq = top.sequence("sequence", required=True)
         if seq is not None and not seq:
             top.error("a sequence needs at least one segment", "sequence")
-        for i, item in enumerate(seq or []):
+        items = seq if seq is not None else Sequence()
+        for i, item in enumerate(items):
             before = len(top.errors)
-            seg_doc = _segment_doc(top, item, seq.where(i), gait.path)
+            seg_doc = _segment_doc(top, item, items.where(i), gait.path)
             seg = None
             if seg_doc is not None and "sequence" in seg_doc:
                 top.error(_MISPLACED["sequence"], where=seg_doc.where("sequence"))
@@ -293,7 +300,7 @@ def _segment_doc(top: Reader, item: object, where: Location, base: Path) -> Mapp
     return merged
 
 
-def _per_plane(r: Reader, key: str, dimension: str, default: float, **limits: float) -> dict | None:
+def _per_plane(r: Reader, key: str, dimension: str, default: float, **limits: Unpack[Limits]) -> dict | None:
     """A scalar (both planes) or a {pitch, yaw} mapping."""
     if key not in r.mapping:
         return {"pitch": default, "yaw": default}
@@ -327,7 +334,7 @@ def _segment(r: Reader, profile: Profile, label: str, notes: list[str]) -> Segme
     defaults: dict = {}
     if r.has("preset") and kind is not None:
         preset = r.string("preset", choices=tuple(kind.presets) or ("(none for this kind)",))
-        if preset in kind.presets:
+        if preset is not None and preset in kind.presets:
             defaults = dict(kind.presets[preset])
     if defaults:  # preset values fill in what the file does not say, with the file's location
         merged = Mapping({**defaults, **r.mapping})
@@ -351,13 +358,14 @@ def _segment(r: Reader, profile: Profile, label: str, notes: list[str]) -> Segme
     if kind is not None:
         for axis in kind.planes:
             if not profile.joints_in(axis) and (kind.planes == (axis,)):
-                other = "chen2007-planar-wheels" if axis == "yaw" else "chen2007-planar"
+                suggested = "chen2007-planar-wheels" if axis == "yaw" else "chen2007-planar"
                 r.error(f"{kind.name} bends the {axis} joints, and profile {profile.name!r} has none "
                         f"(its joints are all {profile.joints[0].axis}); use a profile with {axis} joints, "
-                        f"e.g. {other}", "kind")
-    if None in (kind, amplitude, waves, phase, direction, offset, n, motion):
+                        f"e.g. {suggested}", "kind")
+    if kind is None or amplitude is None or waves is None or phase is None or direction is None or offset is None \
+            or n is None or motion is None:
         return None
-    return Segment(kind.name, amplitude, waves, phase, n, offset, motion, profile.length, label)  # type: ignore[union-attr,arg-type]
+    return Segment(kind.name, amplitude, waves, phase, n, offset, motion, profile.length, label)
 
 
 def _plane_counts(r: Reader, profile: Profile) -> dict | None:
