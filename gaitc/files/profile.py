@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 from pathlib import Path
 
 from gaitc.errors import InputError, Location, did_you_mean
@@ -113,7 +114,7 @@ def _link(parent: Reader, base: Mapping | None, own: Mapping | None, name: str) 
     default; without a valid length and mass the link is a placeholder (the profile is refused anyway).
     """
     sources = [source for source in (base, own) if source is not None]
-    values: dict[str, object] = {}
+    values: dict[str, Any] = {}
     for source in sources:
         values.update(_link_values(Reader(source, _LINK_KEYS, parent.errors)))
     label = str(values.get("name") or name)
@@ -123,13 +124,14 @@ def _link(parent: Reader, base: Mapping | None, own: Mapping | None, name: str) 
             parent.error(f"link {name!r} needs a length and a mass (give them under `default`)",
                          where=sources[0].location if sources else parent.where())
         return Link(label, 0.1, 0.1, (0.1, 0.03, 0.03), (1e-5, 1e-4, 1e-4))
-    size = tuple(values.get("size") or (length, 0.03, 0.03))
-    return Link(label, float(length), float(mass), size, _moments(mass, size, values.get("inertia")))  # type: ignore[arg-type]
+    given = values.get("size")
+    size = (given[0], given[1], given[2]) if given else (length, 0.03, 0.03)
+    return Link(label, float(length), float(mass), size, _moments(mass, size, values.get("inertia")))
 
 
-def _link_values(r: Reader) -> dict[str, object]:
+def _link_values(r: Reader) -> dict[str, Any]:
     """The link keys present in ``r``'s mapping, each read (None where invalid)."""
-    out: dict[str, object] = {}
+    out: dict[str, Any] = {}
     if r.has("name"):
         out["name"] = r.string("name")
     for key in ("length", "mass"):
@@ -145,7 +147,8 @@ def _link_values(r: Reader) -> dict[str, object]:
     return out
 
 
-def _moments(mass: float, size: tuple[float, float, float], inertia: object) -> tuple[float, float, float]:
+def _moments(mass: float, size: tuple[float, float, float],
+             inertia: float | list[float] | None) -> tuple[float, float, float]:
     """(Ixx, Iyy, Izz) kg m^2: the three given; a scalar as the two bending moments (Iyy = Izz) with Ixx
     from the box; or, without ``inertia``, all three of the box as a uniform solid."""
     along, across, height = size
@@ -157,8 +160,8 @@ def _moments(mass: float, size: tuple[float, float, float], inertia: object) -> 
     if inertia is None:
         return box
     if isinstance(inertia, list):
-        return tuple(inertia)  # type: ignore[return-value]
-    return (box[0], float(inertia), float(inertia))  # type: ignore[arg-type]
+        return (inertia[0], inertia[1], inertia[2])
+    return (box[0], float(inertia), float(inertia))
 
 
 def _servo(r: Reader, base: Servo | None) -> Servo | None:
@@ -180,16 +183,16 @@ def _servo(r: Reader, base: Servo | None) -> Servo | None:
         hi = tr.integer("max", required=True, minimum=-(2**31), maximum=2**31)
         if per_turn is None:
             tr.error("missing required key 'per_turn' (ticks per full turn, e.g. 4096)")
-        elif None not in (centre, lo, hi):
-            if not lo < hi:  # type: ignore[operator]
+        elif centre is not None and lo is not None and hi is not None:
+            if not lo < hi:
                 tr.error(f"min ({lo}) must be below max ({hi})", "max")
-            elif not lo <= centre <= hi:  # type: ignore[operator]
+            elif not lo <= centre <= hi:
                 tr.error(f"centre {centre} must lie within [min, max] = [{lo}, {hi}]", "centre")
             else:
-                ticks = Ticks(centre, per_turn, lo, hi)  # type: ignore[arg-type]
+                ticks = Ticks(centre, per_turn, lo, hi)
     if pulse is not None and ticks is not None:
         r.error("give `pulse` (R/C servo) or `ticks` (bus servo), not both", "ticks")
-    values = dict(
+    values: dict[str, Any] = dict(
         range=tuple(rng) if rng else None,
         max_speed=r.quantity("max_speed", "angular_speed", required=base is None, positive=True),
         max_accel=r.quantity("max_accel", "angular_accel", positive=True),
@@ -202,8 +205,8 @@ def _servo(r: Reader, base: Servo | None) -> Servo | None:
     if base is None:
         if None in (values["range"], values["max_speed"], values["stall_torque"]):
             return None
-        return Servo(values["range"], values["max_speed"], values["stall_torque"],  # type: ignore[arg-type]
-                     values["torque_margin"] or 0.8, values["max_accel"], values["pulse"], ticks,  # type: ignore[arg-type]
+        return Servo(values["range"], values["max_speed"], values["stall_torque"],
+                     values["torque_margin"] or 0.8, values["max_accel"], values["pulse"], ticks,
                      values["stall_deflection"] or DEFAULT_STALL_DEFLECTION)
     changes = {k: v for k, v in values.items() if k in r.mapping or (k == "ticks" and "ticks" in r.mapping)}
     if "pulse" in changes:
@@ -221,9 +224,9 @@ def _joints(top: Reader, n: int) -> list[Joint] | None:
     jr = top.child("joints", ("axes", "names", "servo"), required=True)
     if jr is None or n == 0:
         return None
-    axes_seq = jr.sequence("axes", required=True, length=n)
+    axes_seq = jr.sequence("axes", required=True, length=n) or Sequence()
     axes = []
-    for i, a in enumerate(axes_seq or []):
+    for i, a in enumerate(axes_seq):
         if a not in ("pitch", "yaw"):
             jr.error(f"a joint axis is 'pitch' or 'yaw', got {a!r}", where=axes_seq.where(i))
         axes.append(a)
@@ -250,11 +253,12 @@ def _joints(top: Reader, n: int) -> list[Joint] | None:
     offsets = (cal.quantity_list("offset", "angle", n, minimum=-3.2, maximum=3.2) if cal else None) or [0.0] * n
     signs_seq = cal.sequence("sign", length=n) if cal else None
     signs = [1] * n
-    for i, sgn in enumerate(signs_seq or []):
-        if sgn not in (1, -1) or isinstance(sgn, bool):
-            cal.error(f"a sign is 1 or -1, got {sgn!r}", where=signs_seq.where(i))  # type: ignore[union-attr]
-        else:
-            signs[i] = sgn
+    if cal is not None and signs_seq is not None:
+        for i, sgn in enumerate(signs_seq):
+            if sgn not in (1, -1) or isinstance(sgn, bool):
+                cal.error(f"a sign is 1 or -1, got {sgn!r}", where=signs_seq.where(i))
+            else:
+                signs[i] = sgn
     home = top.quantity_list("home", "angle", n, minimum=-7.0, maximum=7.0) or [0.0] * n
     joints = []
     for j in range(n):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
+from typing import overload
 
 from gaitc.errors import InputError, InputErrors, Location, did_you_mean
 from gaitc.files.source import Mapping, Sequence
@@ -181,9 +182,18 @@ class Reader:
             return None
         return value
 
+    @overload
+    def string(self, key: str, default: str, *, required: bool = False,
+               choices: Iterable[str] | None = None) -> str: ...
+
+    @overload
+    def string(self, key: str, default: None = None, *, required: bool = False,
+               choices: Iterable[str] | None = None) -> str | None: ...
+
     def string(
         self, key: str, default: str | None = None, *, required: bool = False, choices: Iterable[str] | None = None
     ) -> str | None:
+        """A word; ``default`` where it is absent or invalid (the error is collected)."""
         if key not in self.mapping:
             if required:
                 self.missing(key, "a word")
@@ -202,6 +212,14 @@ class Reader:
                 return default
         return value
 
+    @overload
+    def integer(self, key: str, default: int, *, required: bool = False, minimum: int | None = None,
+                maximum: int | None = None) -> int: ...
+
+    @overload
+    def integer(self, key: str, default: None = None, *, required: bool = False, minimum: int | None = None,
+                maximum: int | None = None) -> int | None: ...
+
     def integer(
         self, key: str, default: int | None = None, *, required: bool = False,
         minimum: int | None = None, maximum: int | None = None,
@@ -211,6 +229,14 @@ class Reader:
                 self.missing(key, "a whole number")
             return default
         return self.value_integer(self.mapping[key], self.where(key), minimum, maximum, default)
+
+    @overload
+    def value_integer(self, value: object, where: Location, minimum: int | None, maximum: int | None,
+                      default: int) -> int: ...
+
+    @overload
+    def value_integer(self, value: object, where: Location, minimum: int | None = None, maximum: int | None = None,
+                      default: None = None) -> int | None: ...
 
     def value_integer(
         self, value: object, where: Location, minimum: int | None = None, maximum: int | None = None,
