@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from gaitc.emulate import decoders as d
 from gaitc.errors import InputError, did_you_mean
@@ -206,6 +206,7 @@ class VirtualController:
 
     def _build(self) -> None:
         p = self.protocol
+        self.framer: d.Framer
         if p in ("maestro", "pololu"):
             self.framer = d.MaestroFramer(crc=self.crc, device=self.device)
             self.n_channels = MAESTRO_CHANNELS.get(self.model or "mini24", 24)
@@ -581,7 +582,7 @@ class VirtualController:
         """Everything worth knowing after a session, JSON-ready."""
         s = self.stats
         times = [e.t for e in self.events]
-        out = {
+        out: dict[str, Any] = {
             "protocol": self.protocol,
             "unit": self.unit,
             "profile": self.profile.name if self.profile is not None else None,

@@ -21,6 +21,7 @@ Grammars (see ``/shared/reference/servo-protocols.md``; hex in transmission orde
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 # --------------------------------------------------------------------------------------------------
 # checksums (own implementations: bitwise, no tables shared with the encoders)
@@ -74,7 +75,7 @@ class Packet:
         return str(self.data.get("cmd") or self.data.get("error") or self.kind)
 
 
-def _error(error: str, detail: str, raw: bytes = b"", **more: object) -> Packet:
+def _error(error: str, detail: str, raw: bytes | bytearray = b"", **more: object) -> Packet:
     return Packet("error", {"error": error, "detail": detail, **more}, bytes(raw))
 
 
@@ -127,6 +128,12 @@ def _maestro_fields(cmd: int, data: bytes) -> dict:
     elif name == "restart_script_with_parameter":
         out.update(subroutine=data[0], parameter=_u14(data[1], data[2]))
     return out
+
+
+class Framer(Protocol):
+    """Splits one protocol's byte stream into packets (bytes may come in any pieces)."""
+
+    def feed(self, data: bytes) -> list[Packet]: ...
 
 
 class MaestroFramer:
@@ -576,6 +583,10 @@ class _HeaderLenFramer:
 
     def __init__(self) -> None:
         self._buf = bytearray()
+
+    def _packet(self, raw: bytes) -> Packet:
+        """One whole packet with a good checksum, decoded (each protocol's own)."""
+        raise NotImplementedError
 
     def feed(self, data: bytes) -> list[Packet]:
         self._buf += data

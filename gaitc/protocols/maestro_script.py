@@ -134,15 +134,16 @@ def compiled_size(script: str, mini: bool = True) -> ScriptSize:
         raise ScriptError(f"{len(subs)} subroutines; the Micro Maestro allows {ONE_BYTE_CALLS}")
     index = {name: i for i, name in enumerate(subs)}
     total = 0
-    for kind, value in items:
+    for kind, item in items:
         if kind == "lit":
-            assert isinstance(value, list)
-            total += _literal_run_size(value)
+            assert isinstance(item, list)
+            total += _literal_run_size(item)
         elif kind == "size":
-            assert isinstance(value, int)
-            total += value
+            assert isinstance(item, int)
+            total += item
         elif kind == "call":
-            if value not in index:
-                raise ScriptError(f"unknown command or subroutine {str(value).lower()!r}")
-            total += 1 if index[value] < ONE_BYTE_CALLS else 3
+            assert isinstance(item, str)
+            if item not in index:
+                raise ScriptError(f"unknown command or subroutine {item.lower()!r}")
+            total += 1 if index[item] < ONE_BYTE_CALLS else 3
     return ScriptSize(total, tuple(s.lower() for s in subs))
