@@ -20,6 +20,7 @@ import os
 import re
 import stat
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
@@ -121,9 +122,11 @@ def read_bounded(path: str | Path, limit: int) -> bytes:
 
 def line_column(text: str | bytes, offset: int) -> tuple[int, int]:
     """1-based (line, column) of ``offset`` in ``text``."""
-    newline = b"\n" if isinstance(text, bytes) else "\n"
-    line = text.count(newline, 0, offset) + 1
-    return line, offset - (text.rfind(newline, 0, offset) + 1) + 1
+    if isinstance(text, bytes):
+        count, last = text.count(b"\n", 0, offset), text.rfind(b"\n", 0, offset)
+    else:
+        count, last = text.count("\n", 0, offset), text.rfind("\n", 0, offset)
+    return count + 1, offset - (last + 1) + 1
 
 
 def decode_text(data: bytes, file: str) -> str:
@@ -202,6 +205,7 @@ def parse_json(data: bytes, file: str) -> object:
 
 def _loc(file: str, node: yaml.Node | yaml.Event, key: str) -> Location:
     mark = node.start_mark
+    assert mark is not None  # the composer marks every node and event
     return Location(file, mark.line + 1, mark.column + 1, key)
 
 
@@ -211,7 +215,14 @@ def _join(path: str, key: object) -> str:
     return f"{path}.{key}" if path else str(key)
 
 
-class _Bounded:
+if TYPE_CHECKING:
+    class _Composer(yaml.parser.Parser, yaml.composer.Composer):
+        pass
+else:
+    _Composer = object  # a mixin: the loaders below put it before PyYAML's Composer
+
+
+class _Bounded(_Composer):
     """PyYAML's composer, bounded: nesting at most ``MAX_DEPTH``, no alias inside its own anchor."""
 
     def _bound(self, file: str) -> None:
@@ -220,7 +231,7 @@ class _Bounded:
         self.open_anchors: set[str] = set()
         self.aliased = False  # without aliases the composed size and depth are the built ones
 
-    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent):
             self.aliased = True
@@ -248,16 +259,17 @@ class _PyLoader(_Bounded, yaml.SafeLoader):
 
 
 try:
-    from yaml import cyaml as _yaml_c
+    from yaml._yaml import CParser as _CParser  # what yaml.cyaml uses; absent without libyaml
+    _LIBYAML = True
 except ImportError:  # pragma: no cover
-    _yaml_c = None
+    _LIBYAML = False
 
-if _yaml_c is not None:
-    class _CLoader(_Bounded, yaml.composer.Composer, _yaml_c.CParser, yaml.resolver.Resolver):
+if _LIBYAML:
+    class _CLoader(_Bounded, yaml.composer.Composer, _CParser, yaml.resolver.Resolver):
         """libyaml's scanner and parser (iterative, 20x faster) under the same bounded Python composer."""
 
         def __init__(self, text: str, file: str) -> None:
-            _yaml_c.CParser.__init__(self, text)
+            _CParser.__init__(self, text)
             yaml.composer.Composer.__init__(self)
             yaml.resolver.Resolver.__init__(self)
             self._bound(file)
@@ -386,7 +398,7 @@ class _Builder:
                 if not isinstance(source, yaml.MappingNode):
                     raise InputError("`<<` merges a mapping (or a list of mappings) into this one",
                                      _loc(self.file, source, _join(path, "<<")))
-                built = self.build(source, path)
+                built = self._mapping(source, path)
                 for key, value in built.items():
                     if key not in out:
                         out[key] = value

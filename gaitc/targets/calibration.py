@@ -32,11 +32,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gaitc.errors import InputError, Location, ViolationError
-from gaitc.types import Profile, Trajectory
+from gaitc.types import Profile, Ticks, Trajectory
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 UNITS: tuple[str, ...] = ("us", "qus", "ssc", "ticks")
 ANGLE_TOLERANCE = 1e-9  # rad
@@ -146,6 +150,18 @@ def _need(profile: Profile, what: str, unit: str) -> None:
         )
 
 
+def _pulses(profile: Profile, unit: str) -> np.ndarray:
+    """(J, 2) us: each joint's pulse widths at its range's two ends (an InputError where one has none)."""
+    _need(profile, "pulse", unit)
+    return np.array([j.servo.pulse for j in profile.joints if j.servo.pulse is not None], dtype=float).reshape(-1, 2)
+
+
+def _ticks(profile: Profile, unit: str) -> list[Ticks]:
+    """Each joint's position ticks (an InputError where one has none)."""
+    _need(profile, "ticks", unit)
+    return [j.servo.ticks for j in profile.joints if j.servo.ticks is not None]
+
+
 def ssc_pulse(profile: Profile) -> tuple[float, float] | None:
     """``controller.options.ssc_pulse``: pulse widths (us) at Mini SSC positions 0 and 254, or None."""
     raw = profile.controller.options.get("ssc_pulse")
@@ -167,24 +183,22 @@ def unit_map(profile: Profile, unit: str) -> UnitMap:
     """The straight-line map of ``unit`` for every joint of ``profile`` (see the module docstring)."""
     _, _, lo, hi = _joint_arrays(profile)
     if unit in ("us", "qus"):
-        _need(profile, "pulse", unit)
         scale = 4.0 if unit == "qus" else 1.0
-        u_lo = np.array([j.servo.pulse[0] for j in profile.joints]) * scale  # type: ignore[index]
-        u_hi = np.array([j.servo.pulse[1] for j in profile.joints]) * scale  # type: ignore[index]
+        pulse = _pulses(profile, unit)
+        u_lo, u_hi = pulse[:, 0] * scale, pulse[:, 1] * scale
     elif unit == "ssc":
         pulses = ssc_pulse(profile)
         if pulses is None:
             u_lo, u_hi = np.zeros_like(lo), np.full_like(hi, float(SSC_MAX))
         else:
-            _need(profile, "pulse", unit)
             p0, p254 = pulses
-            p_lo = np.array([j.servo.pulse[0] for j in profile.joints])  # type: ignore[index]
-            p_hi = np.array([j.servo.pulse[1] for j in profile.joints])  # type: ignore[index]
+            pulse = _pulses(profile, unit)
+            p_lo, p_hi = pulse[:, 0], pulse[:, 1]
             u_lo, u_hi = (p_lo - p0) * SSC_MAX / (p254 - p0), (p_hi - p0) * SSC_MAX / (p254 - p0)
     elif unit == "ticks":
-        _need(profile, "ticks", unit)
-        centre = np.array([j.servo.ticks.centre for j in profile.joints], dtype=float)  # type: ignore[union-attr]
-        k = np.array([j.servo.ticks.per_turn for j in profile.joints], dtype=float) / (2 * math.pi)  # type: ignore[union-attr]
+        ticks = _ticks(profile, unit)
+        centre = np.array([t.centre for t in ticks], dtype=float)
+        k = np.array([t.per_turn for t in ticks], dtype=float) / (2 * math.pi)
         u_lo, u_hi = centre + lo * k, centre + hi * k
     else:
         raise ValueError(f"unknown unit {unit!r}; known: {', '.join(UNITS)}")
@@ -197,14 +211,13 @@ def device_limits(profile: Profile, unit: str) -> tuple[np.ndarray, np.ndarray] 
     if unit == "ssc":
         return np.zeros(n, dtype=np.int64), np.full(n, SSC_MAX, dtype=np.int64)
     if unit == "ticks":
-        _need(profile, "ticks", unit)
-        return (np.array([j.servo.ticks.min for j in profile.joints], dtype=np.int64),  # type: ignore[union-attr]
-                np.array([j.servo.ticks.max for j in profile.joints], dtype=np.int64))  # type: ignore[union-attr]
+        ticks = _ticks(profile, unit)
+        return (np.array([t.min for t in ticks], dtype=np.int64), np.array([t.max for t in ticks], dtype=np.int64))
     return None
 
 
 def to_units(angles: np.ndarray, profile: Profile, unit: str, *, time: np.ndarray | None = None,
-             clamp: bool = False, limits: tuple[object, object] | None = None,
+             clamp: bool = False, limits: tuple[ArrayLike, ArrayLike] | None = None,
              limit_name: str = "") -> np.ndarray:
     """angles: (T, J) joint angles rad -> (T, J) int64 servo units (``us``, ``qus``, ``ssc``, ``ticks``).
 
