@@ -451,7 +451,7 @@ class Report:
         if self.clearance is not None:
             clearance = {"links": list(self.clearance.links), "separation": self.clearance.separation,
                          "time": self.clearance.time}
-        return _clean({
+        out = _clean({
             "ok": self.ok,
             "findings": [f.to_dict() for f in self.findings],
             "joints": joints,
@@ -461,6 +461,8 @@ class Report:
             "clearance": clearance,
             "settings": self.settings,
         })
+        assert isinstance(out, dict)
+        return out
 
     def to_json(self, indent: int | None = 2) -> str:
         """The report as one JSON object (the output of ``gaitc check --json``)."""

@@ -215,7 +215,7 @@ def evaluate_group(setup: Setup, points: list[tuple[int, dict[str, float], dict[
     for index, shown, canon in points:
         try:
             env = floor_for(traj, split_params(canon)[1])
-            report = run_checks(traj, profile, env, friction_model=setup.friction_model,  # type: ignore[arg-type]
+            report = run_checks(traj, profile, env, friction_model=setup.friction_model,
                                 window=setup.window, purpose="file")
         except InputError as exc:
             out.append((index, Row(params=dict(shown), error=exc.message)))

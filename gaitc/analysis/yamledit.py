@@ -94,7 +94,7 @@ def _delete(text: str, mapping: yaml.MappingNode, key: str, edits: list[Edit]) -
         return
 
 
-def _diff(text: str, node: yaml.Node, old: Any, new: Any, edits: list[Edit]) -> None:
+def _diff(text: str, node: yaml.Node | None, old: Any, new: Any, edits: list[Edit]) -> None:
     if isinstance(node, yaml.MappingNode) and isinstance(old, dict) and isinstance(new, dict):
         children = {k.value: v for k, v in node.value}
         for key in old:

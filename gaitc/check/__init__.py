@@ -45,7 +45,6 @@ if TYPE_CHECKING:
 __all__ = ["DEFAULT_FRICTION", "ENGINES", "Finding", "JointSummary", "JointTorques", "Report", "resolve_environment",
            "run_checks"]
 
-FrictionModel = Literal["stick", "chapter"]
 
 
 def resolve_environment(traj: Trajectory, env: Environment | None = None) -> tuple[Environment, str]:
@@ -81,7 +80,7 @@ def run_checks(
     profile: Profile,
     env: Environment | None = None,
     *,
-    friction_model: FrictionModel = "stick",
+    friction_model: str = "stick",
     window: float = 0.02,
     purpose: Purpose = "file",
     target: Target | str | None = None,

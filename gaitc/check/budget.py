@@ -14,7 +14,7 @@ from typing import Literal
 
 from gaitc.errors import InputError
 from gaitc.targets import get_target
-from gaitc.types import Finding, Profile, Target
+from gaitc.types import Finding, Profile, Severity, Target
 
 Purpose = Literal["file", "wire"]
 
@@ -52,7 +52,7 @@ def check_budget(
     need, have = size * rate, baud / BITS_PER_BYTE
     if budget.load <= 1 + 1e-12:
         return []
-    severity = "error" if purpose == "wire" else "warning"
+    severity: Severity = "error" if purpose == "wire" else "warning"
     return [Finding(
         "line-budget", severity,
         f"{wire.name} at {baud} baud carries at most {budget.max_rate:.1f} frames/s of {size} B; "

@@ -9,6 +9,8 @@ messages show degrees for people.
 
 from __future__ import annotations
 
+from typing import Any
+
 from gaitc.types import Finding, Severity
 
 
@@ -18,10 +20,10 @@ def chapter_joint(j: int) -> int:
 
 
 def joint_finding(
-    code: str, severity: Severity, message: str, joint: int, joint_name: str, **fields: object
+    code: str, severity: Severity, message: str, joint: int, joint_name: str, **fields: Any
 ) -> Finding:
     """A finding about joint ``joint``, with its chapter number filled in."""
     return Finding(
         code, severity, message, joint=joint, joint_name=joint_name, chapter_joint=chapter_joint(joint),
-        **fields,  # type: ignore[arg-type]
+        **fields,
     )

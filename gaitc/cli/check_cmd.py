@@ -53,7 +53,7 @@ def command(ctx: click.Context, gait: str, profile: str | None, friction_model: 
     from gaitc.cli.progress import ProgressBar
 
     with ProgressBar(f"check {traj.provenance.gait or 'sequence'}") as bar:
-        report = run_checks(traj, prof, env, friction_model=friction_model, window=window,  # type: ignore[arg-type]
+        report = run_checks(traj, prof, env, friction_model=friction_model, window=window,
                             purpose="wire" if tgt is not None and tgt.kind == "wire" else "file", target=tgt,
                             engine=engine, progress=bar.tick)
     # where each setting came from (docs/check.md), for --json and the human title

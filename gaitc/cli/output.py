@@ -16,6 +16,7 @@ import os
 import re
 import sys
 from collections.abc import Iterator
+from typing import Any
 
 # C0 and C1 controls, DEL, and the Unicode line separators and bidirectional overrides
 _CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
@@ -49,7 +50,7 @@ def is_terminal() -> bool:
     return sys.stdout.isatty()
 
 
-def _rich_terminal(stream: object) -> bool:
+def _rich_terminal(stream: Any) -> bool:
     """Whether a rich Console on ``stream`` would call it a terminal (rich's own environment rules)."""
     compatible = os.environ.get("TTY_COMPATIBLE", "")
     if compatible in ("0", "1"):
@@ -58,7 +59,7 @@ def _rich_terminal(stream: object) -> bool:
     if force is not None:
         return force != ""
     try:
-        return bool(stream.isatty())  # type: ignore[attr-defined]
+        return bool(stream.isatty())
     except (AttributeError, OSError, ValueError):
         return False
 
@@ -124,7 +125,7 @@ class _MarkedFD(io.RawIOBase):
     def isatty(self) -> bool:
         return os.isatty(self._fd)
 
-    def write(self, data) -> int:  # type: ignore[override]
+    def write(self, data) -> int:
         if self.discard:
             return len(data)
         try:

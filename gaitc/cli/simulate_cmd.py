@@ -117,8 +117,8 @@ def command(gait: str, profile: str | None, gait_opts: GaitOptions, export: str 
         condim=int(condim), friction=gait_opts.friction, kp=kp, stall_deflection=stall_deflection, kv=kv,
         armature=armature, settle=settle,
         interpolation=interpolation, slope=slope,
-        solref=_pair(solref, 2, "solref") or defaults.solref,  # type: ignore[arg-type]
-        solimp=_pair(solimp, 3, "solimp") or defaults.solimp,  # type: ignore[arg-type]
+        solref=(ref[0], ref[1]) if (ref := _pair(solref, 2, "solref")) else defaults.solref,
+        solimp=(imp[0], imp[1], imp[2]) if (imp := _pair(solimp, 3, "solimp")) else defaults.solimp,
     )
     gaps = distances if len(distances) == len(heights) else (distances or (0.03,)) * len(heights)
     bars = tuple(Bar(h, d, width=obstacle_width) for h, d in zip(heights, gaps, strict=True))

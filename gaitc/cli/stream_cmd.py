@@ -114,6 +114,7 @@ def _stream(ctx: click.Context, interrupts, gait: str, port: str | None, profile
     if force and report is not None and not report.ok:
         warn(f"--force: STREAMING A SEQUENCE THAT FAILS THE CHECK ({len(report.errors)} violation(s)); "
              f"angles are clamped to each servo's range ({plan.clamped} sample(s) clamped)")
+    # (a port was required above unless --dry-run)
     transport = NullTransport() if dry_run or port is None else open_port(port, sprof.controller.baud,
                                                                           write_timeout=write_timeout)
     interrupts.arm(transport.cancel_write)  # from here a signal stops safely, a blocked write at once

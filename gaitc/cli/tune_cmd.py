@@ -182,7 +182,7 @@ def _write_tuned(gait: str, output: str, result, setup, profile: str | None, rat
     from gaitc.check import run_checks
     from gaitc.errors import GaitcError
     from gaitc.files.fileio import write_atomic
-    from gaitc.files.source import load_yaml_text
+    from gaitc.files.source import Mapping, load_yaml_text
     from gaitc.gait.plan import GaitFile, load_gait
 
     gait_file = load_gait(gait)
@@ -202,7 +202,9 @@ def _write_tuned(gait: str, output: str, result, setup, profile: str | None, rat
               f"{100 * row.worst_margin:.1f} %, {setup.friction_model} friction, profile {prof.name})")
     text = rewrite(gait_file.path.read_text(encoding="utf-8"), doc, header)
     try:
-        tuned = GaitFile(load_yaml_text(text, output), Path(output), "")
+        tuned_doc = load_yaml_text(text, output)
+        assert isinstance(tuned_doc, Mapping)  # the text was written from the gait's mapping
+        tuned = GaitFile(tuned_doc, Path(output), "")
         traj = compile_point(tuned, prof, Setup(output, prof, None, None, {}, setup.friction_model,
                                                 setup.window), {})
         report = run_checks(traj, prof, None, friction_model=setup.friction_model, window=setup.window)

@@ -27,7 +27,7 @@ from gaitc.emulate import decoders as d
 from gaitc.errors import InputError, did_you_mean
 
 if TYPE_CHECKING:
-    from gaitc.types import Profile
+    from gaitc.types import Joint, Profile
 
 PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
 UNITS = {"maestro": "qus", "pololu": "qus", "mini-ssc": "ssc", "ssc32": "us", "dynamixel2": "ticks",
@@ -121,7 +121,7 @@ def unit_limits(protocol: str, profile: Profile) -> dict[int, Limits]:
     return out
 
 
-def _ssc_limits(profile: Profile, joint: object) -> tuple[float, float]:
+def _ssc_limits(profile: Profile, joint: Joint) -> tuple[float, float]:
     """Mini SSC positions the joint may take: 0..254 spans the servo's range, unless the profile's
     ``controller.options.ssc_pulse: [P0, P254]`` gives the pulse widths at positions 0 and 254; then
     the positions of the servo's own pulse range (never beyond 0..254)."""
@@ -131,7 +131,7 @@ def _ssc_limits(profile: Profile, joint: object) -> tuple[float, float]:
     from gaitc.files.units import parse_quantity
 
     p0, p254 = (parse_quantity(v, "pulse") for v in raw)
-    pulse = joint.servo.pulse  # type: ignore[attr-defined]
+    pulse = joint.servo.pulse
     if pulse is None:
         raise InputError(f"profile {profile.name}: ssc_pulse needs the servos' pulse widths")
     a, b = ((p - p0) * 254.0 / (p254 - p0) for p in pulse)

@@ -30,6 +30,7 @@ import stat
 import time
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
+from typing import Any
 
 from gaitc.errors import GaitcError, HardwareError, InputError
 
@@ -283,7 +284,7 @@ def _signals_clean_up() -> Iterator[Callable[[], None]]:
     import signal
     import threading
 
-    previous: dict[int, object] = {}
+    previous: dict[int, Any] = {}  # what signal.signal returned: a handler, SIG_DFL/SIG_IGN
 
     def arm() -> None:
         if threading.current_thread() is not threading.main_thread():
@@ -299,7 +300,7 @@ def _signals_clean_up() -> Iterator[Callable[[], None]]:
         caught = exc.signum
     finally:
         for sig, handler in previous.items():
-            signal.signal(sig, handler)  # type: ignore[arg-type]
+            signal.signal(sig, handler)
     if caught is not None:
         os.kill(os.getpid(), caught)  # the default action, now that nothing is left behind
 

@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 from gaitc.errors import InputError, Location, did_you_mean
 from gaitc.files import builtin

@@ -21,6 +21,7 @@ import hashlib
 import json
 import math
 from dataclasses import fields
+from typing import Any
 
 from gaitc.errors import InputError, Location
 from gaitc.files.source import Mapping, Sequence
@@ -110,7 +111,7 @@ def _plain(value: object, path: str, profile: Profile) -> object:
                      "mappings with word keys only)", Location(profile.source or profile.name, key=path))
 
 
-def document_mapping(value: object, file: str, path: str) -> object:
+def document_mapping(value: object, file: str, path: str) -> Any:
     """Plain JSON data as the located ``Mapping``/``Sequence`` tree the profile and gait readers take,
     each value located at its key path in ``file`` (JSON gives no line numbers once parsed)."""
     where = Location(file, key=path)

@@ -185,14 +185,13 @@ def trajectory(seq: SequenceFile, profile: Profile) -> Trajectory:
             raise InputError(f"the columns name profile {profile.name!r}'s joints in another order "
                              f"({', '.join(seq.names)}; the profile: {', '.join(wanted)}): put them in the "
                              "profile's order", Location(seq.file, 1, 1))
-        axes = tuple(j.axis for j in profile.joints)
     else:
-        axes = seq.axes
-        for got, axis, want in zip(seq.names, axes, profile.joints, strict=True):
+        for got, axis, want in zip(seq.names, seq.axes, profile.joints, strict=True):
             if axis != want.axis:
                 raise InputError(f"joint {got} bends in {axis} but profile {profile.name!r} has {want.name} in "
                                  f"{want.axis}", where)
-    joints = tuple(JointInfo(n, a) for n, a in zip(seq.names, axes, strict=True))  # type: ignore[arg-type]
+    # the profile's planes: a JSON's own were checked to be the same just above
+    joints = tuple(JointInfo(n, want.axis) for n, want in zip(seq.names, profile.joints, strict=True))
     refuse_oversize(seq.time.size, profile, Location(seq.file, key="time"), "the sequence")
     provenance = Provenance(seq.gait, seq.gait_hash, profile.name, profile.digest, seq.source)
     return Trajectory(seq.time, seq.angles, joints, seq.rate, provenance, None, dict(seq.meta))

@@ -6,6 +6,8 @@ angle and the angular velocity at both ends, so there is no jump in either.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from gaitc.gait.motion import curve_parameter, sample_times
@@ -62,7 +64,8 @@ def generate(plan: Plan, profile: Profile) -> Trajectory:
     time = np.arange(angles.shape[0], dtype=float) / rate
     joints = tuple(JointInfo(j.name, j.axis) for j in profile.joints)
     provenance = Provenance(plan.gait, plan.digest, profile.name, profile.digest, plan.source)
-    meta = {"environment": dict(plan.environment), "segments": bounds, "description": plan.description}
+    meta: dict[str, Any] = {"environment": dict(plan.environment), "segments": bounds,
+                            "description": plan.description}
     if plan.counter_example:
         meta["counter_example"] = plan.counter_example
     if plan.notes:
@@ -70,5 +73,5 @@ def generate(plan: Plan, profile: Profile) -> Trajectory:
     if not plan.is_sequence:
         meta["kind"] = plan.segments[0].kind
         meta["speed"] = plan.segments[0].motion.cruise
-    s = None if plan.is_sequence else curve[0]
-    return Trajectory(time, angles, joints, rate, provenance, s, meta)
+    parameter = None if plan.is_sequence else curve[0]
+    return Trajectory(time, angles, joints, rate, provenance, parameter, meta)

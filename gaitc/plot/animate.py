@@ -13,12 +13,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gaitc.plot.body import VIEWS, body_poses, silhouettes
 from gaitc.types import Profile, Trajectory
+
+if TYPE_CHECKING:
+    from matplotlib.typing import HashableList
 
 
 def frame_indices(traj: Trajectory, fps: float, max_frames: int) -> tuple[np.ndarray, float]:
@@ -97,6 +100,7 @@ def animate(traj: Trajectory, profile: Profile, path: str, *, fps: float = 15.0,
         return width * (y1 - y0) / max(x1 - x0, 1e-6)
 
     width = 8.0
+    layout: list[HashableList[str]]
     if poses.planar:
         layout = [["side"]]
         height = 1.1 + tall("side", width - 0.8)

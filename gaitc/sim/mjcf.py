@@ -299,7 +299,7 @@ def build_mjcf(profile: Profile, settings: SimSettings, scene: Scene | None = No
             attrs.update(pos=_fmt(scene.root_pos), quat=_fmt(scene.root_quat))
         else:
             attrs["pos"] = _fmt([-profile.links[k - 1].length, 0.0, 0.0])
-        body = ET.SubElement(parent, "body", **attrs)
+        body = ET.SubElement(parent, "body", attrs)
         if k == 0:
             ET.SubElement(body, "freejoint", name="root")
         else:

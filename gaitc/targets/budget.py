@@ -44,13 +44,18 @@ def _wire(target: Target | str) -> Target:
     return t
 
 
+def _frame_bytes(t: Target, profile: Profile) -> int:
+    assert t.bytes_per_frame is not None  # a wire target (_wire)
+    return t.bytes_per_frame(profile)
+
+
 def max_frame_rate(target: Target | str, profile: Profile, baud: int | None = None) -> float:
     """Highest frame rate (Hz) ``baud`` (default ``controller.baud``) carries for ``target`` and ``profile``."""
     t = _wire(target)
     baud = profile.controller.baud if baud is None else baud
     if baud <= 0:
         raise InputError(f"baud rate must be positive, got {baud}")
-    return baud / BITS_PER_BYTE / t.bytes_per_frame(profile)  # type: ignore[misc]
+    return baud / BITS_PER_BYTE / _frame_bytes(t, profile)
 
 
 def line_budget(target: Target | str, profile: Profile, rate: float | None = None,
@@ -59,5 +64,5 @@ def line_budget(target: Target | str, profile: Profile, rate: float | None = Non
     t = _wire(target)
     baud = profile.controller.baud if baud is None else baud
     rate = profile.controller.rate if rate is None else rate
-    return LineBudget(t.name, t.bytes_per_frame(profile), baud, float(rate),  # type: ignore[misc]
+    return LineBudget(t.name, _frame_bytes(t, profile), baud, float(rate),
                       max_frame_rate(t, profile, baud))

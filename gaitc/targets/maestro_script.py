@@ -142,8 +142,8 @@ def build(traj: Trajectory, profile: Profile) -> MaestroScript:
 
 def _header(traj: Trajectory, profile: Profile, size: int, micro: bool, mini: bool, why: str) -> str:
     p = traj.provenance
-    lo = min(j.servo.pulse[0] for j in profile.joints)  # type: ignore[index]
-    hi = max(j.servo.pulse[1] for j in profile.joints)  # type: ignore[index]
+    pulses = [j.servo.pulse for j in profile.joints if j.servo.pulse is not None]  # all (to_units checked)
+    lo, hi = min(p[0] for p in pulses), max(p[1] for p in pulses)
     pairs = ", ".join(f"{j.name}->{c}" for j, c in zip(profile.joints, profile.controller.channels, strict=True))
     rows = [
         f"gaitc maestro-script: gait {p.gait} ({p.gait_hash[:12]}) on profile {p.profile} ({p.profile_hash[:12]})",
