@@ -406,17 +406,11 @@ def _hold(model: _Model, q0: np.ndarray, seconds: float, dt: float) -> None:
 
 def sustained(torque: np.ndarray, rate: float, window: float) -> np.ndarray:
     """(S, J) N m: ``torque`` (S, J) averaged over a centred window of ``window`` s at ``rate`` Hz,
-    shrinking at the ends: the same rule as the estimator's ``gaitc.check.torque.sustained``
-    (kept here so that the simulation does not import the check package; a test compares them)."""
-    S = torque.shape[0]
-    w = max(1, round(window * rate))
-    if w == 1 or S == 0:
-        return np.array(torque, dtype=float)
-    c = np.concatenate([np.zeros((1, torque.shape[1])), np.cumsum(torque, axis=0)])
-    k = np.arange(S)
-    lo = np.clip(k - (w - 1) // 2, 0, S)
-    hi = np.clip(k + w // 2 + 1, 0, S)
-    return (c[hi] - c[lo]) / (hi - lo)[:, None]
+    shrinking at the ends: the estimator's own moving average (``gaitc.dynamics.estimator.windowed``)
+    over the same ``max(1, round(window * rate))`` samples as ``gaitc.check.torque.sustained``."""
+    from gaitc.dynamics.estimator import windowed
+
+    return windowed(torque, max(1, round(window * rate)))
 
 
 def effective_window(window: float, rate: float) -> float:

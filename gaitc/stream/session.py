@@ -35,7 +35,7 @@ from gaitc.types import Profile, Trajectory
 if TYPE_CHECKING:
     from gaitc.targets import Target
 
-__all__ = ["Interrupts", "Plan", "Result", "build_plan", "check_line_budget", "run_stream", "stream_profile"]
+__all__ = ["Interrupts", "Result", "StreamPlan", "build_plan", "check_line_budget", "run_stream", "stream_profile"]
 
 #: the most joint values (frames x joints) one stream may plan: every frame is encoded before the
 #: port opens, so this bounds the memory (about 1 kB per frame of 8 joints, with the temporaries);
@@ -73,7 +73,7 @@ def wire_target(profile: Profile) -> Target:
 
 
 @dataclass
-class Plan:
+class StreamPlan:
     """Every frame of a stream, in order.
 
     angles:   (N, J) rad, the joint angles of each frame
@@ -101,7 +101,7 @@ class Plan:
 
 
 def build_plan(traj: Trajectory, profile: Profile, *, loops: int = 1, force: bool = False,
-               start_pose: np.ndarray | None = None, start_from: str = "home") -> Plan:
+               start_pose: np.ndarray | None = None, start_from: str = "home") -> StreamPlan:
     """Plan the whole stream of ``traj`` (angles (T, J) rad) for ``profile`` (controller as streamed)."""
     from gaitc.targets import calibration
 
@@ -133,7 +133,7 @@ def build_plan(traj: Trajectory, profile: Profile, *, loops: int = 1, force: boo
         first += len(block)
     angles = np.concatenate([block for _, block in pieces], axis=0)
     units, frames = _encode(target, angles, profile, clamp=force)
-    return Plan(profile, target, rate, angles, units, frames, segments, start, start_from, force, clamped,
+    return StreamPlan(profile, target, rate, angles, units, frames, segments, start, start_from, force, clamped,
                 traj, loops)
 
 
@@ -160,7 +160,7 @@ def _guard_size(frames: int, joints: int, loops: int, rate: float) -> None:
                      f"{most:,} ({hours:.1f} h at {rate:g} Hz): use a shorter --duration or a lower --rate")
 
 
-def replan(plan: Plan, start_pose: np.ndarray, start_from: str) -> Plan:
+def replan(plan: StreamPlan, start_pose: np.ndarray, start_from: str) -> StreamPlan:
     """The same stream from another start pose (bus servos: where they really are)."""
     assert plan.traj is not None
     return build_plan(plan.traj, plan.profile, loops=plan.loops, force=plan.forced, start_pose=start_pose,
@@ -218,7 +218,7 @@ class Result:
     message: str
     exit_code: int
     summary: dict = field(default_factory=dict)
-    plan: Plan | None = None
+    plan: StreamPlan | None = None
 
 
 def read_start_pose(transport: Transport, profile: Profile) -> np.ndarray | None:
@@ -260,7 +260,7 @@ def set_torque(transport: Transport, profile: Profile, on: bool, verify: bool) -
         transport.read_for(0.02)  # drop the status replies
 
 
-def run_stream(plan: Plan, transport: Transport, *, verify: bool = False, progress: Progress | None = None,
+def run_stream(plan: StreamPlan, transport: Transport, *, verify: bool = False, progress: Progress | None = None,
                stop: Callable[[], bool] = lambda: False, dry_run: bool = False,
                clock: Callable[[], float] = time.perf_counter,
                sleep: Callable[[float], None] = time.sleep) -> Result:
@@ -365,7 +365,7 @@ def _no_gc():
             gc.enable()
 
 
-def _start_bus(plan: Plan, transport: Transport, verify: bool, progress: Progress) -> Plan:
+def _start_bus(plan: StreamPlan, transport: Transport, verify: bool, progress: Progress) -> StreamPlan:
     """Bus servos: torque on, then plan the approach from where the servos really are."""
     set_torque(transport, plan.profile, True, verify)
     pose = read_start_pose(transport, plan.profile)
@@ -391,7 +391,7 @@ def _classify(exc: BaseException, signal_name: str | None = None) -> tuple[str, 
     return "io", int(ExitCode.HARDWARE), str(exc)
 
 
-def _send_stop_state(plan: Plan, transport: Transport, last: int, clock: Callable[[], float],
+def _send_stop_state(plan: StreamPlan, transport: Transport, last: int, clock: Callable[[], float],
                      sleep: Callable[[float], None], outcome: str) -> tuple[int, str, bool]:
     """The defined end after a failure: hold the last pose (sent again) or go home slowly.
     Returns (frames sent, the note for the message, whether a second signal aborted it). ``outcome``
@@ -423,7 +423,7 @@ def _send_stop_state(plan: Plan, transport: Transport, last: int, clock: Callabl
     return scheduler.stats.sent, f"; stop state sent ({state}, {scheduler.stats.sent} frame(s))", False
 
 
-def _summary(plan: Plan, transport: Transport, stats: dict, outcome: str, message: str, verify: bool,
+def _summary(plan: StreamPlan, transport: Transport, stats: dict, outcome: str, message: str, verify: bool,
              verifier: Verifier | None, last: int, stop_sent: int, extra_bytes: int, dry_run: bool) -> dict:
     ctrl = plan.profile.controller
     need, have, size = line_need(plan.profile, plan.rate, verify)
