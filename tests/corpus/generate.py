@@ -308,7 +308,7 @@ def _cases() -> list[dict]:
         "count",
         GAIT.replace("rate: 30 Hz", "rate: 10 kHz").replace("duration: 2 s", "duration: 86400 s"),
     )
-    add("count-check-memory", "gait", "count", GAIT.replace("duration: 2 s", "duration: 20000 s"))
+    add("count-check-memory", "gait", "count", GAIT.replace("duration: 2 s", "duration: 200000 s"))
     add("count-waves", "gait", "count", GAIT.replace("waves: 1", "waves: 1000000"))
     add("count-n", "gait", "count", GAIT.replace("pitch: 4", "pitch: 1000000000"))
     add("count-links", "profile", "count", PROFILE.replace("count: 9", "count: 1000000000"))

@@ -8,5 +8,5 @@ n: {pitch: 4, yaw: 4}
 offset: 0deg
 direction: forward
 rate: 30 Hz
-motion: {frequency: 0.3 Hz, duration: 20000 s, ramp: 0.5 s}
+motion: {frequency: 0.3 Hz, duration: 200000 s, ramp: 0.5 s}
 environment: {friction: 0.3, slope: 0deg}
