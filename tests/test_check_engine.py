@@ -252,3 +252,13 @@ def test_mujoco_engine_refines_its_step_until_the_servos_are_resolved() -> None:
     assert fine.chatter <= CHATTER
     stall = prof.joints[0].servo.stall_torque
     assert tq.peak_torque == pytest.approx([j.peak_torque for j in fine.joints], rel=0.1, abs=0.03 * stall)
+
+
+def test_the_footer_states_the_estimators_measured_low_reading_not_a_symmetric_band():
+    """The band is one-sided (the estimator has read low, never by a symmetric ±): the footer says how low."""
+    from gaitc.check.engines import ESTIMATOR_BAND, ESTIMATOR_LOWEST_RATIO
+    from gaitc.cli.check_render import _engine
+
+    text = _engine({"engine": "estimator", "error_band": ESTIMATOR_BAND})
+    assert f"as low as {ESTIMATOR_LOWEST_RATIO:.2f}x of MuJoCo's" in text and "±" not in text
+    assert "--engine mujoco to verify" in text

@@ -148,8 +148,9 @@ def _engine(s: dict) -> str:
     engine = s.get("engine", "estimator")
     band = s.get("error_band") or 0.0
     if engine == "estimator":
-        return f"torques from the estimator (±{100 * band:g} %; --engine mujoco to verify)"
-    return f"torques from {engine}" + (f" (±{100 * band:g} %)" if band else "")
+        low = f"it has read as low as {1 / (1 + band):.2f}x of MuJoCo's; " if band else ""
+        return f"torques from the estimator ({low}--engine mujoco to verify)"
+    return f"torques from {engine}" + (f" (±{100 * band:.0f} %)" if band else "")
 
 
 def render_report(report: Report, console: Console | PlainConsole) -> None:
