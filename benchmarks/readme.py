@@ -11,7 +11,6 @@ in the file changes. Figures are never typed into the README by hand (CONTRIBUTI
 
 from __future__ import annotations
 
-import argparse
 import datetime as dt
 import os
 import platform
@@ -74,17 +73,12 @@ def replace_section(text: str, block: str) -> str:
 
 
 def main() -> None:
-    from benchmarks.scale import FIGURES
+    from benchmarks.scale import FIGURES, figure_arguments, figure_names
 
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="shorter long runs (figures then not judged)")
-    parser.add_argument("--only", default=",".join(FIGURES), help=f"comma-separated subset of {', '.join(FIGURES)}")
+    parser = figure_arguments(__doc__.splitlines()[0], "shorter long runs (figures then not judged)")
     parser.add_argument("--print", dest="to_stdout", action="store_true", help="print the block, leave README.md")
     opts = parser.parse_args()
-    names = [n.strip() for n in opts.only.split(",") if n.strip()]
-    unknown = [n for n in names if n not in FIGURES]
-    if unknown:
-        parser.error(f"unknown figure(s) {', '.join(unknown)}; known: {', '.join(FIGURES)}")
+    names = figure_names(parser, opts.only)
     load = os.getloadavg()[0]
     rows = []
     for name in names:

@@ -210,15 +210,27 @@ FIGURES: dict[str, Callable[[bool], list[Figure]]] = {
 }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="shorter long runs and links table")
+def figure_arguments(description: str, quick_help: str) -> argparse.ArgumentParser:
+    """The --quick and --only options that scale.py and readme.py share."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--quick", action="store_true", help=quick_help)
     parser.add_argument("--only", default=",".join(FIGURES), help=f"comma-separated subset of {', '.join(FIGURES)}")
-    opts = parser.parse_args()
-    names = [n.strip() for n in opts.only.split(",") if n.strip()]
+    return parser
+
+
+def figure_names(parser: argparse.ArgumentParser, only: str) -> list[str]:
+    """The names of ``--only``, each a key of FIGURES (else a usage error naming the known ones)."""
+    names = [n.strip() for n in only.split(",") if n.strip()]
     unknown = [n for n in names if n not in FIGURES]
     if unknown:
         parser.error(f"unknown figure(s) {', '.join(unknown)}; known: {', '.join(FIGURES)}")
+    return names
+
+
+def main() -> None:
+    parser = figure_arguments(__doc__.splitlines()[0], "shorter long runs and links table")
+    opts = parser.parse_args()
+    names = figure_names(parser, opts.only)
     load = os.getloadavg()[0]
     print(f"issue 14 scale figures; load average {load:.2f} on {os.cpu_count()} CPUs\n")
     print("| figure | measured | goal | verdict |")
