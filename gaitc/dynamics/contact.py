@@ -157,9 +157,9 @@ class PlanarBody:
         ident = np.empty((N, 2, R), dtype=np.int64)
         ident[:, 0] = fixed
         ident[:, 1] = fixed + np.where(zface, 2, 1)
-        ident = ident.reshape(2 * N, R)
-        x, z = self.point(ident, np.arange(self.samples)[rows])
-        return x, z, ident
+        points = ident.reshape(2 * N, R)
+        x, z = self.point(points, np.arange(self.samples)[rows])
+        return x, z, points
 
     def point(self, ident: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Body-frame (x, z) of material points ``ident`` at samples ``rows`` (broadcast together)."""
@@ -391,7 +391,8 @@ def _closest_on_polygon(poly: np.ndarray) -> tuple[np.ndarray, list[int], bool]:
         scale = np.linalg.norm(e, axis=1)
         if np.all(cross >= -1e-12 * scale):
             return np.zeros(2), list(range(k)), True
-    best, feat, best_d = None, [0], np.inf
+    best: np.ndarray | None = None
+    feat, best_d = [0], np.inf
     edges = range(k) if k >= 3 else range(1)
     for i in edges:
         a, b = poly[i], poly[(i + 1) % k]
@@ -403,6 +404,7 @@ def _closest_on_polygon(poly: np.ndarray) -> tuple[np.ndarray, list[int], bool]:
             best, best_d = q, dist
             feat = [i] if t <= 1e-12 else [(i + 1) % k] if t >= 1 - 1e-12 else [i, (i + 1) % k]
     inside = k == 2 and best_d < _CARRY_TOL
+    assert best is not None  # every polygon has a closest point
     return best, feat, inside
 
 

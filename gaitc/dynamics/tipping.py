@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -242,7 +243,7 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
         # the body's pair fails at t: a new point touches (hand-over) or the CoG leaves (fall)
         foot = float(st.foot[0])
         if -_FOOT_TOL <= foot <= 1 + _FOOT_TOL:
-            new = qpair(t) if abs(_wrap(gamma[t] - st.gamma[0])) < 0.02 else \
+            new = qpair(t) if abs(float(_wrap(gamma[t] - st.gamma[0]))) < 0.02 else \
                 _bridge_at(frames, cog, float(st.gamma[0]), t, tan_slope)
             boundary[t] = True
             if new != qpair(t):
@@ -302,12 +303,12 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     def geometry(rows: np.ndarray, pv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(carried floor angle (R,), CoG - pivot (R, 2), inertia about the pivot (R,)) at ``rows``
         (consecutive samples: slices)."""
-        rows = slice(int(rows[0]), int(rows[-1]) + 1)
-        xa, za = Cx[ia, rows], Cz[ia, rows]
-        xb, zb = Cx[ib, rows], Cz[ib, rows]
-        px, pz = Cx[pv, rows], Cz[pv, rows]
-        dx, dz = frames.cx[rows] - px[:, None], frames.cz[rows] - pz[:, None]
-        r = np.stack([frames.gx[rows] - px, frames.gz[rows] - pz], axis=1)
+        span = slice(int(rows[0]), int(rows[-1]) + 1)
+        xa, za = Cx[ia, span], Cz[ia, span]
+        xb, zb = Cx[ib, span], Cz[ib, span]
+        px, pz = Cx[pv, span], Cz[pv, span]
+        dx, dz = frames.cx[span] - px[:, None], frames.cz[span] - pz[:, None]
+        r = np.stack([frames.gx[span] - px, frames.gz[span] - pz], axis=1)
         return np.arctan2(zb - za, xb - xa), r, (dx * dx + dz * dz) @ masses + Isum
 
     def accel(g: float, r0: float, r1: float, Ip: float) -> float:
@@ -324,7 +325,7 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     # samples k - 1, k and the first block's at once
     g_, r_, I_ = geometry(np.arange(k - 1, min(last, k + block)), pivot)
     g2, r2, I2 = g_[:2], r_[:2], I_[:2]
-    ahead = (g_[1:], r_[1:], I_[1:])
+    ahead: tuple[np.ndarray, np.ndarray, np.ndarray] | None = (g_[1:], r_[1:], I_[1:])
     l0 = accel(g2[0], r2[0, 0], r2[0, 1], I2[0])
     l1 = accel(g2[1], r2[1, 0], r2[1, 1], I2[1])
     frac = float(np.clip(l0 / (l0 - l1), 0.0, 1.0)) if l0 * l1 < 0 else 0.0
@@ -500,8 +501,10 @@ def rock_spatial(frames: Frames, points, rest, gravity: np.ndarray, inertia: np.
             k += 1
             continue
         j = _record(fall, falls, falling, boundary, pivots)
-        resume = fall.normal  # where the rest goes on from
+        assert fall.normal is not None  # a spatial fall gives its landing normal
+        resume: np.ndarray = fall.normal  # where the rest goes on from
         while j < T and fall.touched >= 0:
+            assert fall.normal is not None
             # landed on the pivot and the point that touched: if the CoG's foot is outside that
             # support too, the body falls on over it (from rest: the landing stops it)
             z = (W[j] - W[j, fall.pivots[0]]) @ fall.normal
@@ -516,6 +519,7 @@ def rock_spatial(frames: Frames, points, rest, gravity: np.ndarray, inertia: np.
             if again is None:
                 break
             fall = again
+            assert fall.normal is not None
             resume = fall.normal
             j = _record(fall, falls, falling, boundary, pivots)
             boundary[fall.first] = True  # the landing it falls on from
@@ -602,7 +606,7 @@ def _fall_spatial(frames: Frames, points, W: np.ndarray, old: np.ndarray, new: n
             shared = [int(old[np.argmin(np.linalg.norm(W[k, old] - centre, axis=1))])]
         state["pivots"] = shared
 
-    cache = {"rows": 0, "normals": np.zeros((0, 3))}
+    cache: dict[str, Any] = {"rows": 0, "normals": np.zeros((0, 3))}
 
     def reference(row: int) -> np.ndarray:
         # the old supports' plane from sample k - 1 on, computed for a block of samples at a time
@@ -644,7 +648,8 @@ def _fall_spatial(frames: Frames, points, W: np.ndarray, old: np.ndarray, new: n
     l0, l1 = accel(*c0, 0.0), accel(*c1, 0.0)
     frac = float(np.clip(l0 / (l0 - l1), 0.0, 1.0)) if l0 * l1 < 0 else 0.0
     start = (k - 1 + frac) * dt
-    prev = tuple(a + frac * (b - a) for a, b in zip(c0, c1, strict=True))
+    ends: list[tuple[Any, Any]] = list(zip(c0, c1, strict=True))
+    prev = tuple(a + frac * (b - a) for a, b in ends)
     phi, omega = 0.0, 0.0
     end, touched = n_k, -1
     t_prev = start
