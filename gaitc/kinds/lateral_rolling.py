@@ -7,10 +7,7 @@ n_theta = n_phi = 4).
 
 from __future__ import annotations
 
-import numpy as np
-
-from gaitc.kinds.serpenoid import serpenoid_angles
-from gaitc.types import Kind, Profile, Segment
+from gaitc.kinds.serpenoid import serpenoid_kind
 
 PRESETS = {
     "flapping": {"amplitude": "pi/18", "waves": 1, "phase": "90deg"},
@@ -18,17 +15,6 @@ PRESETS = {
     "curved-rolling": {"amplitude": "pi/3", "waves": 1, "phase": "90deg"},
 }
 
-
-def angles(segment: Segment, profile: Profile, s: np.ndarray) -> np.ndarray:
-    """(T, J) rad: eq. 34 in pitch and yaw."""
-    return serpenoid_angles(segment, profile, s, ("pitch", "yaw"), traveling=False)
-
-
-KIND = Kind(
-    name="lateral-rolling",
-    description="Lateral rolling, eq. 34: presets flapping, linear-rolling, curved-rolling",
-    planes=("pitch", "yaw"),
-    angles=angles,
-    phase=True,
-    presets=PRESETS,
-)
+KIND = serpenoid_kind(
+    "lateral-rolling", "Lateral rolling, eq. 34: presets flapping, linear-rolling, curved-rolling",
+    ("pitch", "yaw"), traveling=False, phase=True, presets=PRESETS)

@@ -11,9 +11,12 @@ for that plane), body length L, K waves and winding angle alpha:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from functools import partial
+
 import numpy as np
 
-from gaitc.types import Axis, Profile, Segment
+from gaitc.types import Axis, Kind, Profile, Segment
 
 
 def plane_wave(s: np.ndarray, segment: Segment, axis: Axis, index: np.ndarray, traveling: bool) -> np.ndarray:
@@ -49,3 +52,14 @@ def serpenoid_angles(segment: Segment, profile: Profile, s: np.ndarray, planes: 
         if segment.offset[axis]:
             angles[:, cols] += segment.offset[axis]
     return angles
+
+
+def serpenoid_kind(name: str, description: str, planes: tuple[Axis, ...], *, traveling: bool,
+                   phase: bool = False, presets: Mapping[str, Mapping[str, object]] | None = None) -> Kind:
+    """A kind whose angles are the serpenoid wave on ``planes``: eq. 33 when ``traveling``, else eq. 34.
+
+    The four built-in kinds differ only in these constants, so each is one call of this (the angles are a
+    partial of ``serpenoid_angles``: picklable for the sweep's workers, unlike a closure)."""
+    return Kind(name=name, description=description, planes=planes,
+                angles=partial(serpenoid_angles, planes=planes, traveling=traveling),
+                phase=phase, presets=presets or {})
