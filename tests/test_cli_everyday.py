@@ -3,6 +3,7 @@ GAITC_PROFILE / GAITC_PORT defaults with check --json's sources."""
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
@@ -133,6 +134,7 @@ def test_origin_of_a_plug_in_names_its_entry_point(monkeypatch) -> None:
     monkeypatch.setattr(metadata, "entry_points", lambda group: [ep] if group == "gaitc.targets" else [])
     assert origin(render, "gaitc.targets") == "plug-in snake-bus"
     assert origin(render, "gaitc.kinds") == "module snakeplug._frames"  # not that group's entry point
+    assert origin(functools.partial(render), "gaitc.targets") == "plug-in snake-bus"  # not "module functools"
     render.__module__ = "gaitc.targets._wire"
     assert origin(render, "gaitc.targets") == "built-in"
 

@@ -60,6 +60,10 @@ def _kind_rows() -> list[list[str]]:
 def origin(func: object, group: str) -> str:
     """Where a registered target or kind comes from: ``built-in`` (defined in gaitc), ``plug-in NAME
     (DIST VERSION)`` for an entry point of ``group`` whose package defines ``func``, else its module."""
+    from functools import partial
+
+    while isinstance(func, partial):  # a partial's own module is functools: look at what it wraps
+        func = func.func
     module = getattr(func, "__module__", None) or "?"
     if module == "gaitc" or module.startswith("gaitc."):
         return "built-in"
