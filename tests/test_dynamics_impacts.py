@@ -15,7 +15,7 @@ import pytest
 
 from gaitc.dynamics import Environment, estimate
 from gaitc.dynamics.estimator import _cantilevers
-from gaitc.dynamics.newton_euler import impulse, second_derivative
+from gaitc.dynamics.newton_euler import Window, impulse, second_derivative
 from tests._dynamics_support import make_profile, serpenoid, trajectory
 
 DT = 0.01
@@ -32,13 +32,14 @@ def test_windows_deliver_the_kinks_impulse_and_weights_act_per_column() -> None:
     k, dv = 20, 0.09
     acc = second_derivative(_kinked(k=k), DT)
     # plain window: the whole kink lands on sample k (the straight line elsewhere is zero)
-    plain = impulse(acc, [(k, k)], [[(k, k + 1, 1.0)]])
+    plain = impulse(acc, [(k, k)], [[Window(k, k + 1, 1.0)]])
     assert plain.sum(axis=0) * DT == pytest.approx([dv, dv], abs=1e-12)
     assert plain[k] * DT == pytest.approx([dv, dv], abs=1e-12)
     # a weighted pair (a rebound and its give-back) on column 1 only: column 0 as before, column 1
     # gets twice the impulse over the first three samples and the same net impulse in the end
     w = np.array([0.0, 1.0])
-    parts = [(k, k + 1, 1.0), (k, k + 1, -1.0, w), (k, k + 3, 2.0, w), (k + 3, k + 10, -1.0, w)]
+    parts = [Window(k, k + 1, 1.0), Window(k, k + 1, -1.0, w), Window(k, k + 3, 2.0, w),
+             Window(k + 3, k + 10, -1.0, w)]
     out = impulse(acc, [(k, k)], [parts])
     assert out.sum(axis=0) * DT == pytest.approx([dv, dv], abs=1e-12)
     assert out[k:k + 3].sum(axis=0) * DT == pytest.approx([dv, 2 * dv], abs=1e-12)

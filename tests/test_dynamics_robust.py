@@ -14,7 +14,7 @@ import pytest
 from gaitc.dynamics import Environment, estimate
 from gaitc.dynamics.contact import PlanarBody, rest_planar
 from gaitc.dynamics.kinematics import link_frames
-from gaitc.dynamics.normals import Chain, split_planar
+from gaitc.dynamics.normals import LineChain, split_planar
 from gaitc.dynamics.tipping import settle_planar
 from tests._dynamics_support import make_profile, serpenoid, sim16, trajectory
 
@@ -167,7 +167,7 @@ def test_elastic_split_matches_enumeration_of_the_loaded_set():
     k = np.full(12, 2e4)
     load, moment = 9.0, 0.2
     truth = _brute_force_split(X, Z, owner, k, load, moment, joints_x, compliance, tau0)
-    chain = Chain(joints_x[:, None], None, None, np.ones(J), compliance, tau0[:, None])  # (J, T) layout
+    chain = LineChain(joints_x[:, None], np.ones(J), compliance, tau0[:, None])  # (J, T) layout
     got = split_planar(X[:, None], Z[:, None], owner, k, np.array([load]), np.array([moment]), chain, N_links, 0.05)
     assert truth is not None
     assert np.allclose(got.normal[:, 0], truth, atol=1e-6 * load)

@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from gaitc.dynamics.normals import Chain, _nonnegative, split_planar
+from gaitc.dynamics.normals import LineChain, _nonnegative, split_planar
 
 G = 9.81
 LINK = 0.1  # m
@@ -55,7 +55,7 @@ def problem(L: int, T: int, amplitude: float, elastic: bool = True, **kw):
     # with no floor force the joints carry the head side's weight: tau0_j = sum_{l <= j} w (x_l - Xj_j)
     head_side = np.arange(L)[None, :] <= np.arange(L - 1)[:, None]  # (J, L)
     tau0 = weight * np.einsum("jl,lt->jt", head_side, Xm) - weight * head_side.sum(axis=1)[:, None] * Xj
-    chain = Chain(Xj, None, None, np.ones(L - 1), np.full(L - 1, COMPLIANCE), tau0) if elastic else None
+    chain = LineChain(Xj, np.ones(L - 1), np.full(L - 1, COMPLIANCE), tau0) if elastic else None
     load = np.full(T, weight * L)
     moment = weight * Xm.sum(axis=0)  # the weight's moment: the floor must give it back
     return X, Z, owner, k, load, moment, chain, L, 0.025 * L * LINK
@@ -79,8 +79,8 @@ def assert_optimal(split, X, Z, owner, k, load, moment, chain, reach, tol=1e-9):
     T = X.shape[1]
     for t in range(T):
         N = split.normal[:, t]
-        ch = None if chain is None else Chain(chain.X[:, t:t + 1], None, None, chain.ay, chain.compliance,
-                                              chain.tau0[:, t:t + 1])
+        ch = None if chain is None else LineChain(chain.X[:, t:t + 1], chain.ay, chain.compliance,
+                                                  chain.tau0[:, t:t + 1])
         g, tau = gradient(N, X[:, t], Z[:, t], owner, k, ch)
         on = N > 0
         assert (N >= 0).all()
@@ -152,7 +152,7 @@ def test_the_warm_started_split_of_many_instants_equals_each_instant_alone():
     X, Z, owner, k, load, moment, chain, _, reach = problem(L, 160, 0.05)
     full = split_planar(X, Z, owner, k, load, moment, chain, L, reach)
     for t in (0, 37, 101, 159):
-        ch = Chain(chain.X[:, t:t + 1], None, None, chain.ay, chain.compliance, chain.tau0[:, t:t + 1])
+        ch = LineChain(chain.X[:, t:t + 1], chain.ay, chain.compliance, chain.tau0[:, t:t + 1])
         one = split_planar(X[:, t:t + 1], Z[:, t:t + 1], owner, k, load[t:t + 1], moment[t:t + 1], ch, L, reach)
         assert np.allclose(full.normal[:, t], one.normal[:, 0], rtol=1e-9, atol=1e-9 * load[t])
 

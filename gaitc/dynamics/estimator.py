@@ -26,6 +26,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Literal
 
 import numpy as np
 
@@ -44,6 +45,7 @@ from gaitc.dynamics.contact import (
 from gaitc.dynamics.environment import Environment
 from gaitc.dynamics.kinematics import Frames, link_frames, pitch_frames
 from gaitc.dynamics.newton_euler import (
+    Window,
     angular_velocity,
     deliver,
     derivative,
@@ -56,7 +58,7 @@ from gaitc.dynamics.newton_euler import (
     spikes,
     sweep,
 )
-from gaitc.dynamics.normals import Chain, _pack, split_normals, split_planar
+from gaitc.dynamics.normals import Chain, LineChain, _pack, split_normals, split_planar
 from gaitc.dynamics.tipping import rock_spatial, settle_planar
 from gaitc.errors import InputError, did_you_mean
 from gaitc.types import Profile, Trajectory
@@ -338,6 +340,7 @@ def _friction(model: str, sup: _Supports, u: np.ndarray, need: np.ndarray, mu: f
               twist: np.ndarray | None) -> fr.FrictionSolution:
     if model == "stick":
         return fr.stick(sup.normal, sup.X, sup.Y, u, need, mu)
+    assert twist is not None, "the chapter model needs the body's twist along its curve"
     return fr.chapter(sup.normal, sup.X, sup.Y, u, twist, need, mu)
 
 
@@ -361,8 +364,9 @@ def _to_links(values: np.ndarray, owner: np.ndarray, partner: np.ndarray | None,
             out += g[:, :, i]
         return out.reshape((T, N, *rest))
     out = np.zeros((T, N, v.shape[2]))
-    np.add.at(out, (slice(None), own), v * frac[None, :, None])
-    np.add.at(out, (slice(None), par), v * (1.0 - frac)[None, :, None])
+    by_point = np.swapaxes(out, 0, 1)  # a view: add along the points axis
+    np.add.at(by_point, own, np.swapaxes(v * frac[None, :, None], 0, 1))
+    np.add.at(by_point, par, np.swapaxes(v * (1.0 - frac)[None, :, None], 0, 1))
     return out.reshape((T, N, *rest))
 
 
@@ -375,9 +379,10 @@ def _chain_partner(frames: Frames) -> np.ndarray | None:
 # ============================================================================ planar bodies
 
 
-def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
+def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot, pitch: np.ndarray) -> _Outcome:
     """The estimate of a body bent in its vertical plane (the chapter's case), in 2-D arrays laid
-    out links (or points, joints, supports) first, time last: every operation runs along long rows."""
+    out links (or points, joints, supports) first, time last: every operation runs along long rows.
+    pitch: (T, N) rad, the links' pitch in the body frame (``frames.pitch``)."""
     frames = robot.frames
     T, N = frames.samples, frames.links
     dt = robot.dt
@@ -411,7 +416,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     X, Z = to_rest(x, z)  # (P, T)
     owner, partner = body.owner, _chain_partner(frames)
     stiffness = robot.k0 * body.share
-    phi = first(frames.pitch) + gamma  # (N, T) world pitch of every link (the travel does not turn it)
+    phi = first(pitch) + gamma  # (N, T) world pitch of every link (the travel does not turn it)
 
     events = kinks(rock.boundary, robot.spread)
     raw = _second_difference(np.concatenate([com_x, com_z, phi]), dt)  # (3N, T): a_x, a_z, alpha
@@ -434,10 +439,10 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         fx, fz, mom, Fx, Fz, dL = loads(a_x, a_z, alpha)
         tau0 = planar_sweep(fx, fz, mom, ox, oz, pitch_joint)
         if cols is not None:  # some instants only
-            chain = Chain(jx[:, cols], None, None, ay, robot.compliance, tau0[:, cols])
+            chain = LineChain(jx[:, cols], ay, robot.compliance, tau0[:, cols])
             return split_planar(X[:, cols], Z[:, cols], owner, stiffness, Fz[cols], (-h * Fx - dL)[cols], chain,
                                 N, robot.reach, None if before is None else before.active[:, cols])
-        chain = Chain(jx, None, None, ay, robot.compliance, tau0)
+        chain = LineChain(jx, ay, robot.compliance, tau0)
         split = split_planar(X, Z, owner, stiffness, Fz, -h * Fx - dL, chain, N, robot.reach,
                              None if before is None else before.active, like=before)
         return split, (fx, fz, mom, Fx, Fz, dL)
@@ -448,6 +453,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         u = _line_point_velocity(body, ident, sup, gamma, dt, (c, s))
         if model == "stick":
             return sup, fr.stick_line(sup.normal, u, Fx, env.friction, guess=V)
+        assert V is not None, "the chapter model needs the speed along the curve"
         return sup, fr.chapter_line(sup.normal, u, V, Fx, env.friction)
 
     # pass A: the smooth part of the rest motion, its normal forces and the travel they allow
@@ -462,6 +468,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
         V = grip_limited(V[:, None], env.friction * np.maximum(Fz, 0.0) / robot.mass, dt)[:, 0]
     travel = _cumtrapz(V, dt)
     # the kinks' impulses: on the new supports, at once (an impact) or over a hand-over
+    assert rock.a is not None and rock.b is not None, "settle_planar follows a support pair"
     pairs = np.stack([rock.a, rock.b], axis=1)
     released = _releases(events, excess, X, Z, robot.reach, rx, rz, h, m[:, 0], robot.inertia[:, 1])
     windows = _windows(events, pairs, ident, split.normal, robot, points_first=True,
@@ -469,8 +476,8 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     # the travel's own kinks in the last column: it moves every link alike (no share in a
     # cantilever's windows)
     zero = np.zeros(1)
-    per_column = [[(*w[:3], np.concatenate((w[3], w[3], w[3], zero))) if len(w) > 3 else w for w in parts]
-                  for parts in windows]
+    per_column = [[w if w.weight is None else dataclasses.replace(w, weight=np.concatenate(
+                       (w.weight, w.weight, w.weight, zero))) for w in parts] for parts in windows]
     travel_t, travel_excess = spikes(second_derivative(travel[:, None], dt), events)
     both_t = np.concatenate([smooth_t, travel_t], axis=1)
     both_excess = np.concatenate([excess, travel_excess], axis=1)
@@ -479,7 +486,7 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot):
     az, alpha = full[N:2 * N], full[2 * N:3 * N]
     # pass B, warm-started: the elastic split takes the sustained load and the hand-overs (slow
     # enough for the body to follow); an impact's impulse is taken where the body rests (``_struck``)
-    calm = deliver(both_t, both_excess, [[w for w in parts if w[0] < k2] for parts, (_, k2)
+    calm = deliver(both_t, both_excess, [[w for w in parts if w.start < k2] for parts, (_, k2)
                                          in zip(per_column, events, strict=True)]).T
     split, (_, _, _, Fx_c, Fz_c, dL_c) = normals(calm[:N] + calm[3 * N], calm[N:2 * N], calm[2 * N:3 * N], split)
     fx, fz, mom, Fx, Fz, dL = loads(ax, az, alpha)
@@ -631,7 +638,7 @@ def _releases(events: list[tuple[int, int]], excess: np.ndarray, X: np.ndarray, 
 
 def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndarray, normal: np.ndarray,
              robot: _Robot, points_first: bool = False, corners: int = 0,
-             owner: np.ndarray | None = None, released: list[bool] | None = None) -> list[list[tuple]]:
+             owner: np.ndarray | None = None, released: list[bool] | None = None) -> list[list[Window]]:
     """Where each kink's impulse goes (sample windows, see ``newton_euler.impulse``).
 
     supports: (T, S) material identities of the body's supports at every sample (-1: none); ident (T, P) of
@@ -651,33 +658,36 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     time, and ``REBOUND`` times that share again (they spring back: no floor contact there to
     absorb it), given back over the elastic time after. Momentum is unchanged over the event.
     """
-    out = []
+    out: list[list[Window]] = []
     impact = robot.handover
     look = 8 * impact  # how far back a hand-over is looked for
-    held_all = None
-    struck = []  # (an event's windows, its sample, hand-over share, cantilever links, root joint)
+    held_all: np.ndarray | None = None
+    # (an event's windows, its sample, hand-over share, cantilever links, root joint)
+    struck: list[tuple[list[Window], int, float, np.ndarray, int]] = []
     if not points_first:
         ident, normal = ident.T, normal.T
     P = ident.shape[0]
     # (a planar box body's low corners are its links' pairs by construction: ``low_corners``)
     boxed = 2 * robot.frames.links == P and ((points_first and corners == 4) or bool(
         np.all((ident >> 2) == np.arange(P)[:, None] // 2)))  # ident >= 0
-    spans = None  # per event: the first and last loaded link after it (owners ascending: all at once)
+    # per event: the first and last loaded link after it (owners ascending: all at once)
+    spans: list[tuple[int, int, bool]] | None = None
     if owner is not None and events and bool(np.all(np.diff(owner) >= 0)):
         on = normal[:, [k2 for _, k2 in events]] > 0  # (P, E)
         spans = list(zip(owner[on.argmax(axis=0)].tolist(), owner[P - 1 - on[::-1].argmax(axis=0)].tolist(),
-                         on.any(axis=0).tolist(), strict=True))
+                         np.asarray(on.any(axis=0)).tolist(), strict=True))
     for i, (k1, k2) in enumerate(events):
         if released is not None and released[i]:  # a release: over the elastic time before it
-            out.append([(max(0, k2 + 1 - impact), k2 + 1, 1.0)])
+            out.append([Window(max(0, k2 + 1 - impact), k2 + 1, 1.0)])
             continue
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
         rocked = {p // corners for p in supports[k1 - 1].tolist() if p >= 0} if corners else set()
-        start = None
+        start: int | None = None
         lo = max(0, k1 - look)
         if new and held_all is None:
             held_all = normal > 1e-3 * normal.sum(axis=0)
         for p in new:
+            assert held_all is not None
             if corners and p // corners in rocked:
                 continue  # the other corner of a supporting link: struck, not handed over
             # the points p can be: its link's two corners, or its own chain point
@@ -696,9 +706,9 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
         # over quasi-statically; for a shorter time, that share of the impulse is an impact
         held = 0.0 if start is None else (k2 - start) / max(impact, 1)
         part = min(max(held, 0.0), 1.0)
-        parts = [(k2, k2 + robot.spread, 1.0 - part)]
-        if part > 0:
-            parts.append((start, k2 + 1, part))
+        parts = [Window(k2, k2 + robot.spread, 1.0 - part)]
+        if start is not None and part > 0:
+            parts.append(Window(start, k2 + 1, part))
         if owner is not None and part < 1.0 and REBOUND > 0:
             ends = None if spans is None else spans[len(out)]
             for beyond, root in _cantilevers(new, owner, normal[:, k2], robot.frames.links, corners > 0, ends):
@@ -710,8 +720,8 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
         for (parts, k2, part, beyond, _), n in zip(struck, swing, strict=True):
             end = k2 + n
             kick = REBOUND * (1.0 - part)
-            parts += [(k2, k2 + robot.spread, part - 1.0, beyond), (k2, end, 1.0 - part + kick, beyond),
-                      (end, end + impact, -kick, beyond)]
+            parts += [Window(k2, k2 + robot.spread, part - 1.0, beyond), Window(k2, end, 1.0 - part + kick, beyond),
+                      Window(end, end + impact, -kick, beyond)]
     return out
 
 
@@ -761,14 +771,14 @@ def _rebound_samples(robot: _Robot, links: np.ndarray, root: np.ndarray, t: np.n
     return [max(1, int(round(q))) for q in quarter.tolist()]
 
 
-def _transients(T: int, events: list[tuple[int, int]], windows: list[list[tuple]]) -> np.ndarray:
+def _transients(T: int, events: list[tuple[int, int]], windows: list[list[Window]]) -> np.ndarray:
     """(T,) bool: the samples of every landing's transient -- from its kink to the end of the last
     window its impact (not a hand-over's share) is delivered over, rebounds included."""
     out = np.zeros(T, dtype=bool)
     for (k1, k2), parts in zip(events, windows, strict=True):
-        struck = [w for w in parts if w[0] >= k2]
-        if any(w[2] > 0 for w in struck):
-            out[max(k1 - 1, 0):min(max(w[1] for w in struck), T)] = True
+        struck = [w for w in parts if w.start >= k2]
+        if any(w.share > 0 for w in struck):
+            out[max(k1 - 1, 0):min(max(w.stop for w in struck), T)] = True
     return out
 
 
@@ -782,7 +792,7 @@ def _planar_along_curve(frames: Frames, phi: np.ndarray, com_x: np.ndarray, com_
     axx, axz = np.cos(phi), -np.sin(phi)
     if phi.shape[1] < 2:
         return np.zeros(phi.shape[1])
-    order = 2 if phi.shape[1] >= 3 else 1
+    order: Literal[1, 2] = 2 if phi.shape[1] >= 3 else 1
     vx = np.gradient(com_x, dt, axis=1, edge_order=order)
     vz = np.gradient(com_z, dt, axis=1, edge_order=order)
     num = (m * (vx - axx * (axx * vx + axz * vz))).sum(axis=0)
@@ -912,7 +922,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     windows = _windows(events, rock.supports, ident, split.normal, robot, corners=8 if boxed(frames) else 0)
     # the elastic split takes the sustained load and the hand-overs (slow enough for the body to
     # follow); an impact's impulse is taken where the body rests (``_struck``)
-    calm = [[w for w in parts if w[0] < k2] for parts, (_, k2) in zip(windows, events, strict=True)]
+    calm = [[w for w in parts if w.start < k2] for parts, (_, k2) in zip(windows, events, strict=True)]
     split, _, _, force_c, L_c = normals(world, psi, split.active, calm)
     a, hdot, f, mom, force, L, moment = loads(world, psi, windows)
     moment_c = np.stack([-h * force_c[:, 0] - L_c[:, 1], L_c[:, 0] - h * force_c[:, 1]], axis=1)
@@ -959,7 +969,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
                     lambda: (ext_f, moment_origin, world), _transients(T, events, windows), psi)
 
 
-def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[list[tuple]],
+def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[list[Window]],
             settle: int) -> np.ndarray:
     """(T, P) the sustained normal forces ``normal`` (T, P) with, on the samples an impact is
     delivered over, their mean over the body's elastic time ``settle`` (samples) from the kink on:
@@ -968,10 +978,10 @@ def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[lis
     out = normal
     for (_, k2), parts in zip(events, windows, strict=True):
         for w in parts:
-            if w[0] >= k2 and w[2] > 0:
+            if w.start >= k2 and w.share > 0:
                 if out is normal:
                     out = normal.copy()
-                w0, w1 = min(max(int(w[0]), 0), T - 1), min(max(int(w[1]), int(w[0]) + 1), T)
+                w0, w1 = min(max(int(w.start), 0), T - 1), min(max(int(w.stop), int(w.start) + 1), T)
                 out[w0:w1] = normal[k2:min(k2 + max(settle, 1), T)].mean(axis=0)
     return out
 
@@ -1045,7 +1055,8 @@ def _spatial_point_velocity(allpos: np.ndarray, ident: np.ndarray, sup: _Support
     return v * sup.valid[..., None]
 
 
-def _spatial_along_curve(frames: Frames, to_rest, rotate, dt: float) -> np.ndarray:
+def _spatial_along_curve(frames: Frames, to_rest: Callable[[np.ndarray], np.ndarray],
+                         rotate: Callable[[np.ndarray], np.ndarray], dt: float) -> np.ndarray:
     com = to_rest(frames.com)
     vel = derivative(com, dt)
     axis = rotate(np.ascontiguousarray(frames.R[..., :, 0]))
@@ -1083,7 +1094,7 @@ def outcome(traj: Trajectory, profile: Profile, env: Environment, friction_model
     dt = 1.0 / traj.rate if traj.samples > 1 else 1.0
     robot = _robot(profile, frames, dt)
     if frames.pitch is not None:
-        return _planar(traj, env, friction_model, robot)
+        return _planar(traj, env, friction_model, robot, frames.pitch)
     return _spatial(traj, env, friction_model, robot)
 
 

@@ -24,6 +24,7 @@ drives q_j up; the tail side pushes on the head side with -tau). The tail-side s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal, overload
 
 import numpy as np
 
@@ -136,8 +137,22 @@ def kinks(boundary: np.ndarray, gap: int = 2) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(firsts, lasts, strict=True) if a >= 2 and b <= T - 2]
 
 
+@dataclass(frozen=True)
+class Window:
+    """One share of a kink's impulse, delivered uniformly over samples ``start`` to ``stop - 1``.
+
+    weight: per column of the motion (shape ``acc.shape[1:]``), the part of the share each column
+    takes (the links beyond the supports of a struck cantilever); None: every column alike.
+    """
+
+    start: int
+    stop: int
+    share: float
+    weight: np.ndarray | None = None
+
+
 def impulse(acc: np.ndarray, events: list[tuple[int, int]],
-            windows: list[list[tuple[int, int, float]]] | None) -> np.ndarray:
+            windows: list[list[Window]] | None) -> np.ndarray:
     """Second differences ``acc`` (T, ...) with each velocity kink's impulse delivered over its window.
 
     At a kink between samples k-1 and k the three-point stencil puts the impulse dv / dt on
@@ -146,8 +161,8 @@ def impulse(acc: np.ndarray, events: list[tuple[int, int]],
     uniformly over ``windows[i]`` = (start, stop) samples: from k on for an impact (the supports
     the body lands on stop it), or over the samples a support was already taking load through the
     body's compliance for a hand-over (the body's motion changed as its load shifted). A window
-    (start, stop, share, weight) applies only ``weight`` (shape ``acc.shape[1:]``) of that share to
-    each column (the rebound of the links beyond the supports, see ``estimator._windows``). Without
+    with a ``weight`` (shape ``acc.shape[1:]``) applies only that part of its share to each column
+    (the rebound of the links beyond the supports, see ``estimator._windows``). Without
     ``windows`` the spikes are only removed (the smooth part of the motion).
     """
     smooth, excess = spikes(acc, events)
@@ -181,23 +196,33 @@ def spikes(acc: np.ndarray, events: list[tuple[int, int]]) -> tuple[np.ndarray, 
     return out, excess
 
 
-def deliver(smooth: np.ndarray, excess: np.ndarray, windows: list[list[tuple]]) -> np.ndarray:
+def deliver(smooth: np.ndarray, excess: np.ndarray, windows: list[list[Window]]) -> np.ndarray:
     """``impulse`` in two steps, second: ``spikes``' smooth motion with each kink's impulse
     ``excess[i]`` delivered over its ``windows[i]`` (a new array)."""
     out = smooth.copy()
     T = out.shape[0]
     for i, parts in enumerate(windows):
-        for w0, w1, share, *cols in parts:
-            w0 = min(max(int(w0), 0), T - 1)
-            w1 = min(max(int(w1), w0 + 1), T)
-            if cols:
-                out[w0:w1] += excess[i] * (share / (w1 - w0)) * cols[0]
+        for w in parts:
+            w0 = min(max(int(w.start), 0), T - 1)
+            w1 = min(max(int(w.stop), w0 + 1), T)
+            if w.weight is not None:
+                out[w0:w1] += excess[i] * (w.share / (w1 - w0)) * w.weight
             else:
-                out[w0:w1] += excess[i] * (share / (w1 - w0))
+                out[w0:w1] += excess[i] * (w.share / (w1 - w0))
     return out
 
 
 # --------------------------------------------------------------------------------- planar bodies
+
+
+@overload
+def planar_sweep(fx: np.ndarray, fz: np.ndarray, mom: np.ndarray, ox: np.ndarray, oz: np.ndarray,
+                 pitch: np.ndarray, side: Literal["head", "tail"] = "head") -> np.ndarray: ...
+
+
+@overload
+def planar_sweep(fx: np.ndarray, fz: np.ndarray, mom: np.ndarray, ox: np.ndarray, oz: np.ndarray,
+                 pitch: np.ndarray, side: Literal["both"]) -> tuple[np.ndarray, np.ndarray]: ...
 
 
 def planar_sweep(fx: np.ndarray, fz: np.ndarray, mom: np.ndarray, ox: np.ndarray, oz: np.ndarray,

@@ -67,6 +67,23 @@ class Chain:
 
 
 @dataclass(frozen=True)
+class LineChain:
+    """The joints of a body bent in its vertical plane as ``split_planar`` sees them (J joints, T
+    samples, joints first): on the line Y = 0, with pitch axes only, so no Y and no ax.
+
+    X:     (J, T) m, joint positions along the rest frame's X
+    ay:    (J,) 1.0 for a pitch joint, 0.0 for a yaw joint held straight (it carries no in-plane load)
+    compliance: (J,) rad per N m
+    tau0:  (J, T) N m, the joint torques with no floor force (gravity and inertia only)
+    """
+
+    X: np.ndarray
+    ay: np.ndarray
+    compliance: np.ndarray
+    tau0: np.ndarray
+
+
+@dataclass(frozen=True)
 class Split:
     """The normal forces found.
 
@@ -624,10 +641,10 @@ class _PlanarProblem:
     S0: np.ndarray
     tau0: np.ndarray
     compliance: np.ndarray
-    chain: Chain | None
+    chain: LineChain | None
     _f0: np.ndarray | None
 
-    def __init__(self, X, Z, owner, stiffness, load, moment, chain: Chain | None, links: int,
+    def __init__(self, X, Z, owner, stiffness, load, moment, chain: LineChain | None, links: int,
                  like: _PlanarProblem | None = None):
         """X, Z (P, T), the chain's X, tau0 (J, T) and ay (J,). ``like``: a problem of the same body
         and poses (only the loads differ): its geometry is reused."""
@@ -923,13 +940,13 @@ def _schur(Y, E0, E1, Xk, valid, two, e0, e1):
 
 
 def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
-                 moment: np.ndarray, chain: Chain | None, links: int, reach: float,
+                 moment: np.ndarray, chain: LineChain | None, links: int, reach: float,
                  active: np.ndarray | None = None, iterations: int = 60, like: Split | None = None,
                  fallback: bool = True) -> Split:
     """``split_normals`` for a planar body (Y = 0, pitch axes): the same forces, faster.
 
     Every array is laid out (points | joints, time): X, Z (P, T) m rest coordinates; load (T,) N;
-    moment (T,) N m the needed sum N X; chain: X, tau0 (J, T), ay (J,) (Y, ax unused); active (P, T);
+    moment (T,) N m the needed sum N X; chain: X, tau0 (J, T), ay (J,); active (P, T);
     the split's normal, active (P, T) and torque (J, T). Others as ``split_normals``.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
 
@@ -943,8 +960,7 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     if active is None and T >= 64:
         # the loaded sets change slowly: settle every 8th instant first, start the others from there
         sub = np.arange(0, T, 8)
-        ch = None if chain is None else Chain(chain.X[:, sub], chain.Y, chain.ax, chain.ay,
-                                              chain.compliance, chain.tau0[:, sub])
+        ch = None if chain is None else LineChain(chain.X[:, sub], chain.ay, chain.compliance, chain.tau0[:, sub])
         Xs, Zs = X[:, sub], Z[:, sub]
         # (settled in turn from every 64th, ...: each level starts close to its answer)
         first = split_planar(Xs, Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, None,
@@ -1019,12 +1035,12 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         target[:, 0] = np.maximum(load, 0.0)
         target[:, 1] = moment
         Jn = prob.Xj.shape[0] if prob.chain is not None else 0
-        ch = None if prob.chain is None else Chain(
+        spatial = None if prob.chain is None else Chain(
             prob.Xj[:, todo].T, np.zeros((todo.size, Jn)), np.zeros((todo.size, Jn)),
             np.broadcast_to(prob.ay, (todo.size, Jn)).astype(float),
             prob.compliance, prob.tau0[:, todo].T)
         gen = _Problem(prob.X[:, todo].T, np.zeros((todo.size, Pn)), prob.Z[:, todo].T, owner, stiffness,
-                       target[todo], ch, True, links)
+                       target[todo], spatial, True, links)
         local = np.arange(todo.size)
         Np, _ = _primal(gen, local, np.ascontiguousarray(cand[:, todo].T))
         Ns, ls, us = _solve_active(gen, local, Np > 0)
