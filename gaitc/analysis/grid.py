@@ -107,10 +107,8 @@ class Axis:
         return self.label or self.key
 
     def format(self, value: float) -> str:
-        """A value as people read it (angles in degrees)."""
-        if self.dimension == "number":
-            return f"{value:.6g}"
-        return format_quantity(value, self.dimension)
+        """A value as people read it (angles in degrees; a plain number to 6 digits)."""
+        return format_quantity(value, self.dimension, digits=6 if self.dimension == "number" else 4)
 
 
 def _parse(text: str, dimension: str, what: str, spec: str) -> float:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from gaitc.cli.output import markup, printable
 from gaitc.cli.tables import Cell, Column, show_table
+from gaitc.files.units import format_quantity
 from gaitc.types import Finding, Report
 
 if TYPE_CHECKING:
@@ -20,21 +21,6 @@ if TYPE_CHECKING:
 
 MAX_ROWS = 20  # findings listed before "... and N more"
 _STYLE = {"error": "bold red", "warning": "yellow", "info": "dim"}
-
-
-def format_value(x: float | None, unit: str) -> str:
-    """``x`` in ``unit`` (SI) as people read it: angles in degrees, distances in mm."""
-    if x is None or not math.isfinite(x):
-        return "-"
-    if unit == "rad":
-        return f"{math.degrees(x):.1f}°"
-    if unit.startswith("rad/"):
-        return f"{math.degrees(x):.0f}°/{unit[4:]}"
-    if unit == "m":
-        return f"{x * 1000:.1f} mm"
-    if unit == "N m":
-        return f"{x:.3f} N m"
-    return f"{x:.4g} {unit}".strip()
 
 
 def _time(t: float | None) -> str:
@@ -78,7 +64,8 @@ def render_findings(report: Report, console: Console | PlainConsole | None = Non
         columns = [Column("severity", label=""), *(Column(head) for head in ("code", "where", "time", "value",
                                                                              "limit", "message"))]
         rows = [[(c, _STYLE[f.severity]) for c in (f.severity, f.code, f.where, _time(f.time),
-                                                    format_value(f.value, f.unit), format_value(f.limit, f.unit),
+                                                    format_quantity(f.value, f.unit, style="table"),
+                                                    format_quantity(f.limit, f.unit, style="table"),
                                                     f.message)] for f in shown]
         show_table(_rich(console), "Findings", columns, rows, heading=(0, 1))
         if more > 0:

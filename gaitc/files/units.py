@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import re
+from typing import Literal
 
 from gaitc.errors import InputError, Location, did_you_mean
 
@@ -134,12 +135,27 @@ def _a(dimension: str) -> str:
     return ("an " if name[0] in "aeiou" else "a ") + name
 
 
-def format_quantity(value: float, dimension: str) -> str:
-    """A readable rendering of an SI value (angles in degrees)."""
-    if dimension == "angle":
-        return f"{math.degrees(value):.4g} deg"
-    if dimension == "angular_speed":
-        return f"{math.degrees(value):.4g} deg/s"
-    if dimension == "angular_accel":
-        return f"{math.degrees(value):.4g} deg/s^2"
-    return f"{value:.4g} {SI_NAME[dimension]}".strip()
+def format_quantity(value: float | None, unit: str, *, style: Literal["text", "table"] = "text",
+                    digits: int = 4) -> str:
+    """``value``, in the SI ``unit``, as people read it: the one formatter of values for messages and tables.
+
+    unit:   an SI unit name (``rad``, ``rad/s``, ``m``, ``N m``, ``B/s``, ``""`` for a plain number) or a
+            dimension of ``UNITS`` (``angle`` is ``rad``, ``number`` is ``""``)
+    style:  ``text`` (messages): ``digits`` significant digits, angles and their rates in ``deg``;
+            ``table`` (table cells, compact): fixed decimals for the units people compare across rows
+            (angles 0.1°, angular rates 1°/s, lengths 0.1 mm, torques 0.001 N m), ``digits`` otherwise
+    None or a non-finite value is ``-``.
+    """
+    if value is None or not math.isfinite(value):
+        return "-"
+    unit = SI_NAME.get(unit, unit)
+    if unit == "rad" or unit.startswith("rad/"):
+        degrees = math.degrees(value)
+        if style == "table":
+            return f"{degrees:.1f}°" if unit == "rad" else f"{degrees:.0f}°/{unit[4:]}"
+        return f"{degrees:.{digits}g} deg{unit[3:]}"
+    if style == "table" and unit == "m":
+        return f"{value * 1000:.1f} mm"
+    if style == "table" and unit == "N m":
+        return f"{value:.3f} N m"
+    return f"{value:.{digits}g} {unit}".strip()
