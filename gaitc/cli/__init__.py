@@ -14,55 +14,50 @@ import contextlib
 import errno
 import importlib
 import importlib.util
+import inspect
 import os
 import sys
+from typing import NamedTuple
 
 import click
 
 from gaitc import __version__
 
-# command name -> module in gaitc.cli defining a click command called ``command``
-COMMANDS: dict[str, str] = {
-    "compile": "gaitc.cli.compile_cmd",
-    "check": "gaitc.cli.check_cmd",
-    "list": "gaitc.cli.list_cmd",
-    "stream": "gaitc.cli.stream_cmd",
-    "emulate": "gaitc.cli.emulate_cmd",
-    "ports": "gaitc.cli.ports_cmd",
-    "plot": "gaitc.cli.plot_cmd",
-    "sweep": "gaitc.cli.sweep_cmd",
-    "tune": "gaitc.cli.tune_cmd",
-    "simulate": "gaitc.cli.simulate_cmd",
-    "export-urdf": "gaitc.cli.export_urdf_cmd",
-    "show": "gaitc.cli.show_cmd",
-    "init": "gaitc.cli.init_cmd",
-    "completion": "gaitc.cli.completion_cmd",
-}
 
-_HELP = {
-    "compile": "Compile a gait for a robot into a trajectory, a servo script or wire bytes.",
-    "check": "Check a gait or sequence against servo limits and the torque estimator.",
-    "list": "List the gaits, profiles, targets and gait kinds, and where each comes from.",
-    "stream": "Stream a gait live to a serial servo controller.",
-    "emulate": "Run a virtual servo controller (a protocol decoder) on a pseudo-terminal.",
-    "ports": "List the serial ports on this machine.",
-    "plot": "Plot joint angles, torques and body shapes (matplotlib extra).",
-    "sweep": "Run compile + check over a grid of gait parameters.",
-    "tune": "Find the value of one gait parameter that passes every check.",
-    "simulate": "Simulate a gait in MuJoCo (sim extra).",
-    "export-urdf": "Write a profile's chain as URDF (RViz, ros2_control).",
-    "show": "Print a built-in gait or profile, with its path.",
-    "init": "Copy a built-in gait or profile into a folder, to edit.",
-    "completion": "Print a shell completion script (bash, zsh, fish).",
+class Entry(NamedTuple):
+    """One command: the module in gaitc.cli defining a click command called ``command``, and the
+    one-line summary that ``gaitc --help`` lists and ``gaitc NAME --help`` opens with (the command's
+    docstring holds the rest of its help, never the summary again)."""
+
+    module: str
+    summary: str
+
+
+COMMANDS: dict[str, Entry] = {
+    "compile": Entry("gaitc.cli.compile_cmd", "Compile GAIT into a trajectory, a servo script or wire bytes."),
+    "check": Entry("gaitc.cli.check_cmd", "Check GAIT|SEQUENCE against servo limits and the torques."),
+    "list": Entry("gaitc.cli.list_cmd", "List the gaits, profiles, targets and kinds (or just WHAT)."),
+    "stream": Entry("gaitc.cli.stream_cmd", "Stream GAIT|SEQUENCE live to the servo controller on PORT."),
+    "emulate": Entry("gaitc.cli.emulate_cmd", "Run a virtual PROTOCOL controller on a pseudo-terminal."),
+    "ports": Entry("gaitc.cli.ports_cmd", "List this machine's serial ports (for `gaitc stream --port`)."),
+    "plot": Entry("gaitc.cli.plot_cmd", "Plot GAIT|SEQUENCE's joint angles, torques and body shapes."),
+    "sweep": Entry("gaitc.cli.sweep_cmd", "Compile and check GAIT at every point of a parameter grid."),
+    "tune": Entry("gaitc.cli.tune_cmd", "Find the value of one gait key that passes every check."),
+    "simulate": Entry("gaitc.cli.simulate_cmd", "Simulate GAIT (or a compiled SEQUENCE) in MuJoCo (sim extra)."),
+    "export-urdf": Entry("gaitc.cli.export_urdf_cmd", "Write PROFILE's chain as URDF (RViz, ros2_control)."),
+    "show": Entry("gaitc.cli.show_cmd", "Print a built-in gait or profile NAME, with its path."),
+    "init": Entry("gaitc.cli.init_cmd", "Copy a built-in gait or profile NAME into a folder, to edit."),
+    "completion": Entry("gaitc.cli.completion_cmd", "Print a shell completion script for SHELL (bash, zsh, fish)."),
 }
 
 
 def _available(name: str) -> bool:
-    return importlib.util.find_spec(COMMANDS[name]) is not None
+    return importlib.util.find_spec(COMMANDS[name].module) is not None
 
 
 class LazyGroup(click.Group):
-    """A group that imports a command's module only when that command runs."""
+    """A group that imports a command's module only when that command runs; ``gaitc --help`` lists
+    the summaries of ``COMMANDS`` without importing any."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         return [name for name in COMMANDS if _available(name)]
@@ -70,14 +65,25 @@ class LazyGroup(click.Group):
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
         if cmd_name not in COMMANDS or not _available(cmd_name):
             return None
-        return importlib.import_module(COMMANDS[cmd_name]).command
+        return _summarised(cmd_name)
 
     def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
-        rows = [(name, _HELP.get(name, "")) for name in self.list_commands(ctx)]
+        rows = [(name, COMMANDS[name].summary) for name in self.list_commands(ctx)]
         if not rows:
             return
         with formatter.section("Commands"):
             formatter.write_dl(rows)
+
+
+def _summarised(name: str) -> click.Command:
+    """The command ``name`` with its help opened by its summary (done once per command)."""
+    command: click.Command = importlib.import_module(COMMANDS[name].module).command
+    summary = COMMANDS[name].summary
+    if command.short_help != summary:
+        rest = inspect.cleandoc(command.help or "")
+        command.short_help = summary
+        command.help = f"{summary}\n\n{rest}" if rest else summary
+    return command
 
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})

@@ -31,8 +31,8 @@ from gaitc.cli.completion_cmd import targets
 @click.pass_context
 def command(ctx: click.Context, gait: str, profile: str | None, friction_model: str, window: float,
             target: str | None, gait_opts: GaitOptions, as_json: bool, engine: str) -> None:
-    """Check GAIT|SEQUENCE against every servo limit, self-collision, the serial line budget and
-    the joint torques (from the built-in estimator, or with --engine mujoco from a MuJoCo run).
+    """It checks every servo limit, self-collision, the serial line budget and the joint torques (from
+    the built-in estimator, or with --engine mujoco from a MuJoCo run).
 
     Exit 0 when clean, 1 when a check fails (errors), 2 on bad input or a missing extra.
     """

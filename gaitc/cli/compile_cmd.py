@@ -44,10 +44,7 @@ def _target_for(target: str | None, output: str | None):
               "clamped to each servo's range).")
 def command(gait: str, profile: str | None, target: str | None, output: str | None, gait_opts: GaitOptions,
             friction_model: Literal["stick", "chapter"], window: float, force: bool) -> None:
-    """Compile GAIT for a robot into a trajectory, a servo script or wire bytes.
-
-    The sequence is checked first; a violation stops the compile (exit 1) unless --force.
-    """
+    """The sequence is checked first; a violation stops the compile (exit 1) unless --force."""
     from gaitc.check import run_checks
     from gaitc.cli.check_render import render_findings
     from gaitc.cli.output import warn

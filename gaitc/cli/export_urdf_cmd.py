@@ -11,9 +11,8 @@ from gaitc.cli.completion_cmd import profiles
 @click.argument("profile", shell_complete=profiles)
 @click.option("-o", "--output", required=True, metavar="FILE", help="Where to write the URDF (.urdf).")
 def command(profile: str, output: str) -> None:
-    """Write PROFILE's links, joints and servo limits as URDF for RViz and ros2_control.
-
-    PROFILE is a profile file or a built-in name (`gaitc list profiles`)."""
+    """The URDF holds its links, joints and servo limits. PROFILE is a profile file or a built-in name
+    (`gaitc list profiles`)."""
     from gaitc.cli.output import printable
     from gaitc.files.fileio import check_output, write_atomic
     from gaitc.files.profile import load_profile

@@ -38,10 +38,9 @@ def _is_dir(path: Path) -> bool:
 @click.argument("where", metavar="[DIR]", required=False)
 @type_option
 def command(name: str, where: str | None, category: Category | None) -> None:
-    """Copy the built-in gait or profile NAME to DIR/NAME.yaml (default: the current folder) to edit.
-
-    DIR may also be the new file's name (ending in .yaml or .yml). An existing file is never
-    overwritten: exit 2, naming it. The copy is the built-in's text as `gaitc show NAME` prints it.
+    """The copy is DIR/NAME.yaml (default: the current folder); DIR may also be the new file's name
+    (ending in .yaml or .yml). An existing file is never overwritten: exit 2, naming it. The copy is
+    the built-in's text as `gaitc show NAME` prints it.
     """
     from gaitc.cli.output import printable
     from gaitc.errors import InputError

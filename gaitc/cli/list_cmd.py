@@ -90,10 +90,9 @@ WHAT = ["gaits", "profiles", "targets", "kinds"]
 @click.command(name="list")
 @click.argument("what", required=False, type=click.Choice(WHAT))
 def command(what: str | None) -> None:
-    """List the gaits, profiles, targets and gait kinds (or just WHAT), and where each comes from.
-
-    Gaits and profiles are built in (the folder is in the title: `gaitc show NAME` prints one, `gaitc
-    init NAME` copies it to edit); targets and kinds are built in or come from a plug-in's entry point.
+    """Each with where it comes from. Gaits and profiles are built in (the folder is in the title: `gaitc
+    show NAME` prints one, `gaitc init NAME` copies it to edit); targets and kinds are built in or come
+    from a plug-in's entry point.
     """
     from gaitc.cli.tables import print_table
 

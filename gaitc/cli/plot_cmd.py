@@ -79,8 +79,8 @@ def _size(text: str | None) -> tuple[float, float] | None:
 def command(gait: str, output: str, what_text: str, at_text: str | None, snapshots: int, animate: bool,
             fps: float, max_frames: int, profile: str | None, friction_model: str, window: float,
             gait_opts: GaitOptions, size_text: str | None, dpi: float | None) -> None:
-    """Plot GAIT|SEQUENCE: joint angles with each servo's range, estimated torques with the limit,
-    and the body's shape at chosen times; or, with --animate -o FIG.gif, the body moving.
+    """The joint angles are drawn with each servo's range, the estimated torques with the limit, the
+    body's shape at chosen times; with --animate -o FIG.gif, the body moving.
 
     matplotlib is an optional extra: pip install 'gaitc[plot]'.
     """

@@ -28,7 +28,7 @@ def list_ports() -> list[dict]:
 @click.command("ports")
 @click.option("--json", "as_json", is_flag=True, help="Print the ports as a JSON list.")
 def command(as_json: bool) -> None:
-    """List the serial ports on this machine (for `gaitc stream --port`)."""
+    """A table of device, description, USB VID:PID, serial number, maker and hardware ID (pyserial)."""
     ports = list_ports()
     if as_json:
         click.echo(json.dumps(ports))

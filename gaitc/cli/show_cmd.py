@@ -21,10 +21,8 @@ def type_option(func):
 @click.argument("name", metavar="NAME", shell_complete=builtins)
 @type_option
 def command(name: str, category: Category | None) -> None:
-    """Print the built-in gait or profile NAME (a YAML file) and the path it is read from.
-
-    The first line is a YAML comment naming that path, so the output is itself a valid file:
-    `gaitc show serpentine > my.yaml`. `gaitc init NAME` copies it to edit.
+    """NAME's YAML file, its first line a YAML comment naming the path it is read from, so the output is
+    itself a valid file: `gaitc show serpentine > my.yaml`. `gaitc init NAME` copies it to edit.
     """
     from gaitc.cli.output import printable
     from gaitc.errors import InputError

@@ -87,12 +87,11 @@ def command(gait: str, profile: str | None, gait_opts: GaitOptions, export: str 
             stall_deflection: float | None, kv: float | None,
             armature: float, settle: float, interpolation: str, window: float, tracking_tolerance: float,
             no_estimate: bool, as_json: bool, plot: str | None) -> None:
-    """Simulate GAIT (or a compiled SEQUENCE) on its robot in MuJoCo (needs the sim extra).
-
-    Reports the distance and direction moved (forward = the head direction of the initial pose,
-    lateral = to its left), heading change, each bar crossed or not, per-joint peak and RMS torque
-    next to the built-in estimate, saturation, tracking, self-contact and energy per distance.
-    The exit code is 0 whenever the simulation ran; the findings are in the report.
+    """The robot is the gait's own (or --profile). Reports the distance and direction moved (forward =
+    the head direction of the initial pose, lateral = to its left), heading change, each bar crossed or
+    not, per-joint peak and RMS torque next to the built-in estimate, saturation, tracking,
+    self-contact and energy per distance. The exit code is 0 whenever the simulation ran; the
+    findings are in the report.
     """
     from gaitc.errors import InputError
     from gaitc.sim import require_mujoco

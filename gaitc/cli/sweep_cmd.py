@@ -151,9 +151,7 @@ def csv_text(axes, rows, prof) -> str:
 def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_model: str, window: float,
             gait_opts: GaitOptions, joint_text: str | None, as_json: bool, csv_path: str | None,
             plot_path: str | None, transpose: bool, jobs: int | None, scheduler: str | None) -> None:
-    """Compile and check GAIT at every point of a parameter grid.
-
-    Prints, per point, pass/fail, the worst torque margin ((limit - peak) / limit over the joints),
+    """Prints, per point, pass/fail, the worst torque margin ((limit - peak) / limit over the joints),
     the energy per distance (eq. 32) and each joint's sustained peak torque. The exit code is 0
     whether or not points fail the check (2 on bad input, 3 when --scheduler cannot be reached).
     """

@@ -41,8 +41,8 @@ def _describe_row(row) -> str:
 def command(gait: str, key_text: str, within: str, goal: str, output: str | None, profile: str | None,
             friction_model: str, window: float, gait_opts: GaitOptions, points: int, tolerance: str | None,
             as_json: bool, jobs: int | None) -> None:
-    """Find the value of one gait key within LO:HI that passes every check with the largest torque
-    margin (or, with --goal speed, the fastest gait that passes), and write the tuned gait file.
+    """It searches LO:HI (--within) for the value with the largest worst torque margin (or, with --goal
+    speed, the fastest gait that passes) and writes the tuned gait file (-o).
 
     The chapter's advice as a command: on a grippy floor, raise the winding angle until the torque
     fits the motor (gaitc tune GAIT --adjust amplitude --within 20deg:80deg --friction 0.7).
