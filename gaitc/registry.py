@@ -10,6 +10,8 @@ A built-in module defines its entry as a module-level ``KIND`` or ``TARGET`` and
 module nor its package's face: the registry takes the attribute when it imports the module, so the
 tables below name the built-ins without an import cycle (``tests/test_layering.py``). An outside
 plug-in calls ``gaitc.kinds.register`` / ``gaitc.targets.register`` when its entry point loads it.
+A target's line also says whether it is a file or a wire target, so the wire protocols ``stream``
+and ``emulate`` offer are listed without importing a target: a new target is its module and its line.
 """
 
 from __future__ import annotations
@@ -27,18 +29,28 @@ T = TypeVar("T")
 class Registry(Generic[T]):
     """Plugins of one sort, found by name.
 
-    builtin: name -> module that defines it as its ``attribute`` (or registers it on import); checked by
-    the tests against the modules.
+    builtin: name -> the module that defines it as its ``attribute`` (or registers it on import), or
+             (module, kind) where the entry's ``kind`` attribute is known without importing it (a
+             target's ``file`` or ``wire``); read live, so a test may add a line; checked by the tests
+             against the modules.
     """
 
-    def __init__(self, what: str, builtin: Mapping[str, str], entry_point_group: str, attribute: str = "") -> None:
+    def __init__(self, what: str, builtin: Mapping[str, str | tuple[str, str]], entry_point_group: str,
+                 attribute: str = "") -> None:
         self.what = what
-        self._builtin = dict(builtin)
+        self._builtin = builtin
         self._attribute = attribute
         self._group = entry_point_group
         self._items: dict[str, T] = {}
         self._loaded = False  # the entry-point group has been scanned
         self._scanning = False
+
+    def _line(self, name: str) -> tuple[str, str | None] | None:
+        """(module, kind or None) of the built-in ``name``, or None when it is not built in."""
+        line = self._builtin.get(name)
+        if line is None:
+            return None
+        return (line, None) if isinstance(line, str) else line
 
     def register(self, name: str, item: T) -> T:
         if self._scanning and name in self._builtin:
@@ -49,9 +61,10 @@ class Registry(Generic[T]):
         return item
 
     def _builtin_item(self, name: str) -> T | None:
-        module = self._builtin.get(name)
-        if module is None:
+        line = self._line(name)
+        if line is None:
             return None
+        module, kind = line
         if name not in self._items:
             loaded = importlib.import_module(module)
             item = getattr(loaded, self._attribute, None) if self._attribute else None
@@ -59,6 +72,10 @@ class Registry(Generic[T]):
                 self._items[name] = item
         if name not in self._items:  # the table and the module disagree: a bug in gaitc
             raise RuntimeError(f"module {module} did not register the built-in {self.what} {name!r}")
+        found = getattr(self._items[name], "kind", None)
+        if kind is not None and found != kind:
+            raise RuntimeError(f"the built-in {self.what} {name!r} of {module} is a {found}, "
+                               f"its line in gaitc.registry says {kind}")
         return self._items[name]
 
     def _scan(self) -> None:
@@ -101,10 +118,16 @@ class Registry(Generic[T]):
     def __contains__(self, name: object) -> bool:
         return isinstance(name, str) and self.find(name) is not None
 
-    def names(self) -> list[str]:
-        """Every name, sorted: the built-ins (without importing them) and the plugins."""
+    def names(self, kind: str | None = None) -> list[str]:
+        """Every name, sorted: the built-ins (without importing them) and the plugins; with ``kind``,
+        only the entries of that kind (a built-in's kind is its table line's)."""
         self._scan()
-        return sorted(set(self._builtin) | set(self._items))
+        if kind is None:
+            return sorted(set(self._builtin) | set(self._items))
+        built = {name for name in self._builtin if (line := self._line(name)) is not None and line[1] == kind}
+        plugins = {name for name, item in self._items.items()
+                   if name not in self._builtin and getattr(item, "kind", None) == kind}
+        return sorted(built | plugins)
 
     def __iter__(self) -> Iterator[tuple[str, T]]:
         """(name, entry) pairs sorted by name; this imports every built-in and plugin."""
@@ -122,21 +145,25 @@ KIND_MODULES: dict[str, str] = {
     "lateral-rolling": "gaitc.kinds.lateral_rolling",
 }
 
-#: built-in target name -> the module whose ``TARGET`` it is (imported only when that name is used)
-TARGET_MODULES: dict[str, str] = {
-    "csv": "gaitc.targets.csv_file",
-    "json": "gaitc.targets.json_file",
-    "maestro-script": "gaitc.targets.maestro_script",
-    "ssc32": "gaitc.targets.ssc32",
-    "maestro": "gaitc.targets.maestro",
-    "pololu": "gaitc.targets.pololu",
-    "mini-ssc": "gaitc.targets.mini_ssc",
-    "dynamixel2": "gaitc.targets.dynamixel2",
-    "dynamixel1": "gaitc.targets.dynamixel1",
-    "lx16a": "gaitc.targets.lx16a",
-    "arduino": "gaitc.targets.arduino",
-    "ros2-trajectory": "gaitc.targets.ros2_trajectory",
+#: built-in target name -> (the module whose ``TARGET`` it is, its kind: a ``file`` or a ``wire`` protocol);
+#: a lookup imports that one module, a list of the wire protocols imports none
+TARGET_TABLE: dict[str, tuple[str, str]] = {
+    "csv": ("gaitc.targets.csv_file", "file"),
+    "json": ("gaitc.targets.json_file", "file"),
+    "maestro-script": ("gaitc.targets.maestro_script", "file"),
+    "ssc32": ("gaitc.targets.ssc32", "wire"),
+    "maestro": ("gaitc.targets.maestro", "wire"),
+    "pololu": ("gaitc.targets.pololu", "wire"),
+    "mini-ssc": ("gaitc.targets.mini_ssc", "wire"),
+    "dynamixel2": ("gaitc.targets.dynamixel2", "wire"),
+    "dynamixel1": ("gaitc.targets.dynamixel1", "wire"),
+    "lx16a": ("gaitc.targets.lx16a", "wire"),
+    "arduino": ("gaitc.targets.arduino", "file"),
+    "ros2-trajectory": ("gaitc.targets.ros2_trajectory", "file"),
 }
 
+#: built-in target name -> its module (the table without the kinds)
+TARGET_MODULES: dict[str, str] = {name: module for name, (module, _) in TARGET_TABLE.items()}
+
 KINDS: Registry[Kind] = Registry("gait kind", KIND_MODULES, "gaitc.kinds", "KIND")
-TARGETS: Registry[Target] = Registry("target", TARGET_MODULES, "gaitc.targets", "TARGET")
+TARGETS: Registry[Target] = Registry("target", TARGET_TABLE, "gaitc.targets", "TARGET")

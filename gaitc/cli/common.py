@@ -15,7 +15,7 @@ the user did not write.
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -58,6 +58,39 @@ class Quantity(click.ParamType):
         if problem:
             raise InputError(problem, where)
         return number
+
+
+class Names(click.Choice):
+    """A choice among names listed when a value is checked or help is shown (a registry's), not
+    when the command is defined: a target added to the registry is offered without editing the command."""
+
+    def __init__(self, names: Callable[[], Sequence[str]]) -> None:
+        self._names = names
+        super().__init__(())
+
+    @property
+    def choices(self) -> tuple[str, ...]:
+        return tuple(self._names())
+
+    @choices.setter
+    def choices(self, value: tuple[str, ...]) -> None:  # click's __init__ sets it: the names stay live
+        pass
+
+
+class ListingOption(click.Option):
+    """An option whose help names a list looked up when the help is shown: ``{}`` in its help
+    becomes ``listing()``'s names, comma-separated (``--protocol``: the registry's wire protocols)."""
+
+    def __init__(self, *args: Any, listing: Callable[[], Sequence[str]], **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.listing = listing
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        record = super().get_help_record(ctx)
+        if record is None:
+            return None
+        spec, text = record
+        return spec, text.replace("{}", ", ".join(self.listing()))
 
 
 def gait_argument(func: Callable) -> Callable:

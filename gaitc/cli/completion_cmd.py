@@ -58,11 +58,18 @@ def targets(ctx: click.Context, param: click.Parameter, incomplete: str) -> list
     return _items(TARGETS.names(), incomplete)
 
 
+def wire_protocols() -> list[str]:
+    """The wire protocols ``stream`` speaks: the registry's wire targets (their names, no import)."""
+    from gaitc.registry import TARGETS
+
+    return TARGETS.names(kind="wire")
+
+
 def protocols(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
     """``--protocol``: the wire targets (the protocols a controller speaks)."""
-    from gaitc.targets import TARGETS
+    from gaitc.registry import TARGETS
 
-    wire = {n: t.description for n, t in TARGETS if t.kind == "wire"}
+    wire = {n: TARGETS.get(n).description for n in wire_protocols()}
     return _items(wire, incomplete, helps=wire)
 
 
@@ -91,8 +98,8 @@ def script(cli: click.Command, shell: str, prog_name: str = "gaitc") -> str:
 @click.command(name="completion")
 @click.argument("shell", type=click.Choice(SHELLS))
 def command(shell: str) -> None:
-    """Print the script that completes gaitc's commands, options, gait, profile, target and protocol
-    names and serial ports in SHELL.
+    """The script completes gaitc's commands, options, gait, profile, target and protocol names and
+    serial ports.
 
     \b
     bash: eval "$(gaitc completion bash)"     (in ~/.bashrc)

@@ -16,12 +16,18 @@ from pathlib import Path
 
 import click
 
-from gaitc.cli.common import ENVIRONMENT, Quantity, environment_default
-from gaitc.cli.completion_cmd import profiles
+from gaitc.cli.common import ENVIRONMENT, ListingOption, Names, Quantity, environment_default
+from gaitc.cli.completion_cmd import profiles, wire_protocols
 
 MAX_SECONDS = 1e6  # s (11.6 days): beyond this, leave --seconds out and stop it with Ctrl-C
-_PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
 _COUNT = re.compile(r"\d+(:\w+)?")  # the N[:CODE] of a fault, written as a word of its own
+
+
+def decoded_protocols() -> list[str]:
+    """The wire protocols of the registry that the virtual controller has a decoder for."""
+    from gaitc.emulate.controller import PROTOCOLS
+
+    return [name for name in wire_protocols() if name in PROTOCOLS]
 
 
 class _FaultCommand(click.Command):
@@ -53,8 +59,8 @@ def join_fault_counts(args: list[str]) -> list[str]:
 
 
 @click.command("emulate", cls=_FaultCommand)
-@click.option("--protocol", "protocol", required=True, type=click.Choice(_PROTOCOLS), metavar="P",
-              help=f"Wire protocol to decode: {', '.join(_PROTOCOLS)}.")
+@click.option("--protocol", "protocol", required=True, type=Names(decoded_protocols), metavar="P",
+              cls=ListingOption, listing=decoded_protocols, help="Wire protocol to decode: {}.")
 @click.option("--profile", "-p", metavar="P", envvar=ENVIRONMENT["profile"], callback=environment_default,
               shell_complete=profiles,
               help="Robot profile whose servo ranges every target is checked against (and whose "
@@ -73,10 +79,9 @@ def join_fault_counts(args: list[str]) -> list[str]:
               help="Maestro model (default: the profile's, else mini24).")
 def command(protocol: str, profile: str | None, record: Path | None, as_json: bool, frames: int | None,
             seconds: float | None, faults: tuple[str, ...], link: Path | None, model: str | None) -> None:
-    """Run a virtual PROTOCOL controller on a pseudo-terminal until Ctrl-C.
-
-    Point `gaitc stream --port` (or any serial program) at the path it prints. Units in the record:
-    maestro/pololu quarter-microseconds, mini-ssc 0-254, ssc32 microseconds, dynamixel/lx16a ticks.
+    """It decodes the wire as the device would and runs until Ctrl-C. Point `gaitc stream --port` (or
+    any serial program) at the path it prints. Units in the record: maestro/pololu quarter-microseconds,
+    mini-ssc 0-254, ssc32 microseconds, dynamixel/lx16a ticks.
     """
     from gaitc.emulate.controller import Fault, VirtualController
     from gaitc.emulate.record import write_record

@@ -18,16 +18,15 @@ import click
 from gaitc.cli.common import (
     ENVIRONMENT,
     GaitOptions,
+    ListingOption,
     Quantity,
     environment_default,
     gait_argument,
     gait_options,
     profile_option,
 )
-from gaitc.cli.completion_cmd import ports, protocols
+from gaitc.cli.completion_cmd import ports, protocols, wire_protocols
 from gaitc.stream.transport import BAUD_RANGE, MAX_WRITE_TIMEOUT
-
-_WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
 
 
 @click.command("stream")
@@ -37,8 +36,8 @@ _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "
               "`gaitc emulate` pty, loop://, socket://HOST:PORT, spy://PORT (default: $GAITC_PORT). Required "
               "unless --dry-run.")
 @profile_option
-@click.option("--protocol", metavar="X", shell_complete=protocols,
-              help=f"Wire protocol (default: the profile's): {', '.join(_WIRE)}.")
+@click.option("--protocol", metavar="X", shell_complete=protocols, cls=ListingOption, listing=wire_protocols,
+              help="Wire protocol (default: the profile's): {}.")
 @click.option("--baud", type=click.IntRange(*BAUD_RANGE), metavar="N",
               help=f"Baud rate, {BAUD_RANGE[0]} to {BAUD_RANGE[1]:,} (default: the profile's).")
 @gait_options
@@ -58,9 +57,7 @@ _WIRE = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "
 def command(ctx: click.Context, gait: str, port: str | None, profile: str | None, protocol: str | None,
             baud: int | None, gait_opts: GaitOptions, loops: int, dry_run: bool, verify: bool, force: bool,
             write_timeout: float, realtime: bool, as_json: bool) -> None:
-    """Stream GAIT|SEQUENCE live to the servo controller on PORT.
-
-    Frames go out on absolute deadlines from a monotonic clock. Before the first frame the robot moves
+    """Frames go out on absolute deadlines from a monotonic clock. Before the first frame the robot moves
     slowly from home (bus servos: from where they are) to the start pose; at the end it holds the last
     pose or goes home slowly, per the profile. Exit codes: 0 done, 1 check failed or rate too high for
     the line, 2 bad input, 3 port or controller failure, 130 Ctrl-C (SIGINT), 143 SIGTERM, 129 SIGHUP,

@@ -61,14 +61,13 @@ def stream_profile(profile: Profile, *, protocol: str | None = None, baud: int |
 
 def wire_target(profile: Profile) -> Target:
     """The wire target of the profile's protocol (an InputError for file targets)."""
-    from gaitc.targets import TARGETS, get_target
+    from gaitc.registry import TARGETS
 
-    target = get_target(profile.controller.protocol)
+    target = TARGETS.get(profile.controller.protocol)
     if target.kind != "wire" or target.encode_frame is None or target.to_units is None \
             or target.bytes_per_frame is None:
-        wires = [name for name, t in TARGETS if t.kind == "wire"]
         raise InputError(f"{target.name!r} is a file target; streaming needs a wire protocol: "
-                         f"{', '.join(wires)}")
+                         f"{', '.join(TARGETS.names(kind='wire'))}")
     return target
 
 
