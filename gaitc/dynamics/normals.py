@@ -286,12 +286,10 @@ def _small_solve(S: np.ndarray, r: np.ndarray) -> np.ndarray:
 def _solve_active(P: _Problem, rows: np.ndarray, active: np.ndarray):
     """Equality-constrained split on the loaded sets ``active`` (R, P) at ``rows``.
 
-    Every row's loaded points are packed (padding: a unit row, no load). With H the points'
-    flexibility (servos' yield and floor springs), E the balance rows and f their gaps, the
-    forces are ``N = H^-1 (E^T lam - f)`` with ``(E H^-1 E^T) lam = e + E H^-1 f`` (the Schur
-    complement of the KKT system; H by a vectorised Cholesky). A set that cannot hold a moment (one
-    point; points in a line in space) keeps the balance it can: the constraints it cannot meet are
-    dropped (their tilt held at zero) and what is left over is returned as unbalanced.
+    Every row's loaded points are packed (padding: a unit row, no load), sets of similar size
+    together (``_solve_sets``). A set that cannot hold a moment (one point; points in a line in
+    space) keeps the balance it can: the constraints it cannot meet are dropped (their tilt held at
+    zero) and what is left over is returned as unbalanced.
 
     Returns N (R, P), lam (R, 3) (sinkage, tilt along X, tilt along Y) and the unbalanced
     balance (R, 3) in the X/Y basis.
@@ -300,60 +298,76 @@ def _solve_active(P: _Problem, rows: np.ndarray, active: np.ndarray):
     N = np.zeros((R, Pn))
     lam = np.zeros((R, 3))
     unb = np.zeros((R, 3))
-    m = P.m
     counts = active.sum(axis=1)
     empty = counts == 0
     unb[empty] = -P.target[rows[empty]]
     for lo, hi in ((1, 3), (4, 6), (7, 10), (11, 16), (17, Pn)):
         sel = np.flatnonzero((counts >= lo) & (counts <= hi))
-        if sel.size == 0:
-            continue
-        r = rows[sel]
-        idx, valid = (np.ascontiguousarray(a.T) for a in _pack(active[sel].T))  # (G, K)
-        G, K = sel.size, idx.shape[1]
-        Xa = np.take_along_axis(P.X[r], idx, axis=1) * valid
-        Ya = np.take_along_axis(P.Y[r], idx, axis=1) * valid
-        f = np.where(valid, np.take_along_axis(P.Z[r], idx, axis=1) + np.take_along_axis(P.sag0[r], idx, axis=1), 0.0)
-        oa = P.owner[idx]
-        span = max(float(np.abs(Xa).max()), float(np.abs(Ya).max()), 1e-3)
-        u, v, rank = _frame(Xa, Ya, valid, P.planar, 1e-9 * span)
-        Xu = Xa * u[:, 0, None] + Ya * u[:, 1, None]
-        Yv = Xa * v[:, 0, None] + Ya * v[:, 1, None]
-        e = P.target[r]
-        eu = e[:, 1] * u[:, 0] + e[:, 2] * u[:, 1]
-        ev = e[:, 1] * v[:, 0] + e[:, 2] * v[:, 1]
-        both = valid[:, :, None] & valid[:, None, :]
-        H = np.where(both, P.flexibility(r, Xa, Ya, oa), 0.0) if P.chain is not None else np.zeros((G, K, K))
-        d = np.arange(K)
-        H[:, d, d] += np.where(valid, P.inv_k[idx], 1.0)
-        keep = np.arange(m)[None, :] < rank[:, None]  # the constraints this set can meet
-        E = np.stack([valid.astype(float), Xu, Yv][:m], axis=1) * keep[:, :, None]  # (G, m, K)
-        ek = np.stack([e[:, 0], eu, ev][:m], axis=1) * keep
-        rhs = np.concatenate([np.swapaxes(E, 1, 2), f[:, :, None]], axis=2)  # (G, K, m + 1)
-        if K <= 8:
-            Y = np.moveaxis(_cholesky_solve(np.moveaxis(H, 0, -1), np.moveaxis(rhs, 0, -1)), -1, 0)
-        else:
-            Y = np.linalg.solve(H, rhs)
-        S = E @ Y[:, :, :m]  # (G, m, m)
-        S[:, np.arange(m), np.arange(m)] += np.where(keep, 0.0, 1.0)
-        rr = ek + (E @ Y[:, :, m:])[..., 0]
-        lk_m = _small_solve(np.moveaxis(S, 0, -1), rr.T).T  # (G, m)
-        Nn = ((Y[:, :, :m] @ lk_m[..., None])[..., 0] - Y[:, :, m]) * valid
-        lk = np.zeros((G, 3))
-        lk[:, :m] = lk_m
-        Ng = np.zeros((G, Pn))
-        gi, gk = np.nonzero(valid)
-        Ng[gi, idx[gi, gk]] = Nn[gi, gk]
-        N[sel] = Ng
-        lam[sel, 0] = lk[:, 0]
-        lam[sel, 1] = lk[:, 1] * u[:, 0] + lk[:, 2] * v[:, 0]
-        lam[sel, 2] = lk[:, 1] * u[:, 1] + lk[:, 2] * v[:, 1]
-        # what a single point (or a line of points in space) cannot hold
-        du = np.where(rank < 2, (Nn * Xu).sum(axis=1) - eu, 0.0)
-        dv = np.where(rank < 3, (Nn * Yv).sum(axis=1) - ev, 0.0) if not P.planar else 0.0
-        unb[sel, 1] = du * u[:, 0] + dv * v[:, 0]
-        unb[sel, 2] = du * u[:, 1] + dv * v[:, 1]
+        if sel.size:
+            N[sel], lam[sel], unb[sel, 1:] = _solve_sets(P, rows[sel], active[sel])
     return N, lam, unb
+
+
+def _solve_sets(P: _Problem, r: np.ndarray, act: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_solve_active`` for the sets ``act`` (G, P) at rows ``r``, packed to the most points in
+    any of them: in each set's own basis (u along the points' main direction, v across) the
+    constraints it can meet, the KKT system solved by ``_kkt``. Returns N (G, P), lam (G, 3) and
+    the unbalanced moments (G, 2) in the X/Y basis."""
+    m = P.m
+    Pn = act.shape[1]
+    idx, valid = (np.ascontiguousarray(a.T) for a in _pack(act.T))  # (G, K)
+    G, K = r.size, idx.shape[1]
+    Xa = np.take_along_axis(P.X[r], idx, axis=1) * valid
+    Ya = np.take_along_axis(P.Y[r], idx, axis=1) * valid
+    f = np.where(valid, np.take_along_axis(P.Z[r], idx, axis=1) + np.take_along_axis(P.sag0[r], idx, axis=1), 0.0)
+    span = max(float(np.abs(Xa).max()), float(np.abs(Ya).max()), 1e-3)
+    u, v, rank = _frame(Xa, Ya, valid, P.planar, 1e-9 * span)
+    Xu = Xa * u[:, 0, None] + Ya * u[:, 1, None]
+    Yv = Xa * v[:, 0, None] + Ya * v[:, 1, None]
+    e = P.target[r]
+    eu = e[:, 1] * u[:, 0] + e[:, 2] * u[:, 1]
+    ev = e[:, 1] * v[:, 0] + e[:, 2] * v[:, 1]
+    both = valid[:, :, None] & valid[:, None, :]
+    H = np.where(both, P.flexibility(r, Xa, Ya, P.owner[idx]), 0.0) if P.chain is not None else np.zeros((G, K, K))
+    d = np.arange(K)
+    H[:, d, d] += np.where(valid, P.inv_k[idx], 1.0)
+    keep = np.arange(m)[None, :] < rank[:, None]  # the constraints this set can meet
+    E = np.stack([valid.astype(float), Xu, Yv][:m], axis=1) * keep[:, :, None]  # (G, m, K)
+    ek = np.stack([e[:, 0], eu, ev][:m], axis=1) * keep
+    Nn, lk_m = _kkt(H, E, ek, f, keep)
+    Nn *= valid
+    lk = np.zeros((G, 3))
+    lk[:, :m] = lk_m
+    Ng = np.zeros((G, Pn))
+    gi, gk = np.nonzero(valid)
+    Ng[gi, idx[gi, gk]] = Nn[gi, gk]
+    lam = np.stack([lk[:, 0], lk[:, 1] * u[:, 0] + lk[:, 2] * v[:, 0], lk[:, 1] * u[:, 1] + lk[:, 2] * v[:, 1]], axis=1)
+    # what a single point (or a line of points in space) cannot hold
+    du = np.where(rank < 2, (Nn * Xu).sum(axis=1) - eu, 0.0)
+    dv = np.where(rank < 3, (Nn * Yv).sum(axis=1) - ev, 0.0) if not P.planar else 0.0
+    unb = np.stack([du * u[:, 0] + dv * v[:, 0], du * u[:, 1] + dv * v[:, 1]], axis=1)
+    return Ng, lam, unb
+
+
+def _kkt(H: np.ndarray, E: np.ndarray, ek: np.ndarray, f: np.ndarray,
+         keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Forces and multipliers of many small KKT systems: minimise ``N H N / 2 + f N`` subject to
+    ``E N = ek`` (H (G, K, K) the points' flexibility, servos' yield and floor springs; E (G, m, K)
+    the balance rows, zero where a constraint is dropped: ``keep`` (G, m)). ``N = H^-1 (E^T lam -
+    f)`` with ``(E H^-1 E^T) lam = ek + E H^-1 f`` (the Schur complement; H by a vectorised
+    Cholesky for few points, batched LAPACK for more). Returns N (G, K) and lam (G, m)."""
+    m = E.shape[1]
+    K = H.shape[1]
+    rhs = np.concatenate([np.swapaxes(E, 1, 2), f[:, :, None]], axis=2)  # (G, K, m + 1)
+    if K <= 8:
+        Y = np.moveaxis(_cholesky_solve(np.moveaxis(H, 0, -1), np.moveaxis(rhs, 0, -1)), -1, 0)
+    else:
+        Y = np.linalg.solve(H, rhs)
+    S = E @ Y[:, :, :m]  # (G, m, m)
+    S[:, np.arange(m), np.arange(m)] += np.where(keep, 0.0, 1.0)
+    rr = ek + (E @ Y[:, :, m:])[..., 0]
+    lk_m = _small_solve(np.moveaxis(S, 0, -1), rr.T).T  # (G, m)
+    return (Y[:, :, :m] @ lk_m[..., None])[..., 0] - Y[:, :, m], lk_m
 
 
 def _tip_toward(P: _Problem, rows: np.ndarray, gaps: np.ndarray, unb: np.ndarray, cand: np.ndarray,
@@ -392,8 +406,10 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
     (None: a rigid body on the springs); reach: m, points more than this above the lowest cannot
     be reached by the body's sag; active: (T, P) a first guess of the loaded points.
 
-    Bodies of more than ``ELASTIC_LINKS`` links share their load on the floor's springs alone here
-    (the planar split has no such limit).
+    The loaded sets by the primal-dual exchange (``_exchange``) at every instant at once; the
+    instants it does not settle are finished by ``_finish_primal``. Bodies of more than
+    ``ELASTIC_LINKS`` links share their load on the floor's springs alone here (the planar split
+    has no such limit).
     """
     T, Pn = Z.shape
     m = 2 if planar else 3
@@ -421,27 +437,7 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
             break  # no longer settling: the primal method below finishes these
         A = active[todo]
         Nt, lam, unb = _solve_active(prob, todo, A)
-        tol_n = 1e-10 * target[todo, :1]
-        sag = prob.sag(prob.torque(Nt, todo), todo) if prob.chain is not None else 0.0
-        gaps = prob.Z[todo] + sag - (lam[:, :1] + lam[:, 1:2] * prob.X[todo] + lam[:, 2:3] * prob.Y[todo])
-        drop = A & (Nt <= tol_n)
-        grow = cand[todo] & ~A & (gaps < -1e-10)
-        grow |= _tip_toward(prob, todo, gaps, unb, cand[todo], A, Nt)
-        if it >= 3:
-            # careful from here on (the full exchange can cycle): points out, else points in;
-            # after 12 rounds one at a time
-            out = drop.any(axis=1)
-            grow &= ~out[:, None]
-            if it >= 12:
-                rr = np.arange(todo.size)
-                worst = np.where(drop, Nt, np.inf).argmin(axis=1)
-                most = np.where(grow, gaps, np.inf).argmin(axis=1)
-                pick = grow.any(axis=1)
-                drop = np.zeros_like(drop)
-                drop[rr[out], worst[out]] = True
-                grow = np.zeros_like(grow)
-                grow[rr[pick], most[pick]] = True
-        new = (A & ~drop) | grow
+        new = _exchange(prob, todo, A, Nt, lam, unb, cand[todo], it)
         done = (new == A).all(axis=1)
         N[todo] = Nt
         floor[todo] = lam
@@ -449,14 +445,46 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
         active[todo] = new
         todo = todo[~done]
     if todo.size:
-        Np, _ = _primal(prob, todo, cand[todo])
-        Nt, lam, unb = _solve_active(prob, todo, Np > 0)
-        good = (Nt >= -1e-9 * target[todo, :1]).all(axis=1)
-        N[todo] = np.where(good[:, None], np.maximum(Nt, 0.0), Np)
-        floor[todo] = np.where(good[:, None], lam, 0.0)
-        unbalanced[todo] = unb
+        N[todo], floor[todo], unbalanced[todo] = _finish_primal(prob, todo, cand[todo])
     torque = prob.torque(N, np.arange(T)) if prob.chain is not None else None
     return Split(N, N > 0, unbalanced, floor, torque)
+
+
+def _exchange(P: _Problem, rows: np.ndarray, A: np.ndarray, Nt: np.ndarray, lam: np.ndarray, unb: np.ndarray,
+              cand: np.ndarray, it: int) -> np.ndarray:
+    """The next loaded sets (R, P) after round ``it`` of the primal-dual exchange at ``rows``: the
+    points whose force went negative out, those the sag pushes into the floor in (and the one the
+    body tips onto where the set cannot hold the moment, ``_tip_toward``). From round 3 on points
+    out, else points in (the full exchange can cycle); from round 12 one at a time."""
+    tol_n = 1e-10 * P.target[rows, :1]
+    sag = P.sag(P.torque(Nt, rows), rows) if P.chain is not None else 0.0
+    gaps = P.Z[rows] + sag - (lam[:, :1] + lam[:, 1:2] * P.X[rows] + lam[:, 2:3] * P.Y[rows])
+    drop = A & (Nt <= tol_n)
+    grow = cand & ~A & (gaps < -1e-10)
+    grow |= _tip_toward(P, rows, gaps, unb, cand, A, Nt)
+    if it >= 3:
+        out = drop.any(axis=1)
+        grow &= ~out[:, None]
+        if it >= 12:
+            rr = np.arange(rows.size)
+            worst = np.where(drop, Nt, np.inf).argmin(axis=1)
+            most = np.where(grow, gaps, np.inf).argmin(axis=1)
+            pick = grow.any(axis=1)
+            drop = np.zeros_like(drop)
+            drop[rr[out], worst[out]] = True
+            grow = np.zeros_like(grow)
+            grow[rr[pick], most[pick]] = True
+    return (A & ~drop) | grow
+
+
+def _finish_primal(P: _Problem, rows: np.ndarray, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The instants the loaded-set search left unsettled: the loaded set of the primal method
+    (``_primal``), its equality-constrained split taken where every force stays >= 0 (else the
+    primal method's forces, floor unknown: 0). Returns N (R, P), floor (R, 3), unbalanced (R, 3)."""
+    Np, _ = _primal(P, rows, cand)
+    Nt, lam, unb = _solve_active(P, rows, Np > 0)
+    good = (Nt >= -1e-9 * P.target[rows, :1]).all(axis=1)
+    return np.where(good[:, None], np.maximum(Nt, 0.0), Np), np.where(good[:, None], lam, 0.0), unb
 
 
 def _primal(P: _Problem, rows: np.ndarray, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -654,6 +682,7 @@ class _PlanarProblem:
         self._f0 = None
         self.owner = owner
         self.sorted_owner = bool(np.all(np.diff(owner) >= 0))
+        self.stiffness = stiffness
         self.inv_k = 1.0 / stiffness
         self.links = links
         self.load = np.maximum(load, 0.0)
@@ -950,23 +979,15 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     the split's normal, active (P, T) and torque (J, T). Others as ``split_normals``.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
 
-    The loaded sets by a primal active-set method (``_step``), warm-started: from ``active``, else
-    from the split of every 8th instant. Instants still unsettled after ``iterations`` rounds,
-    and those it would cycle on (a set that cannot hold the moment, the body tipping, whose next
-    set is the one before), are finished by ``_primal`` (fallback False: leave them as they are --
-    a warm start needs no more).
+    The loaded sets by a primal active-set method (``_search_sets``), warm-started: from ``active``,
+    else from the split of every 8th instant (``_coarse_start``). Instants still unsettled after
+    ``iterations`` rounds, and those it would cycle on (a set that cannot hold the moment, the body
+    tipping, whose next set is the one before), are finished by ``_primal`` (``_planar_primal``;
+    fallback False: leave them as they are -- a warm start needs no more).
     """
-    Pn, T = X.shape
+    T = X.shape[1]
     if active is None and T >= 64:
-        # the loaded sets change slowly: settle every 8th instant first, start the others from there
-        sub = np.arange(0, T, 8)
-        ch = None if chain is None else LineChain(chain.X[:, sub], chain.ay, chain.compliance, chain.tau0[:, sub])
-        Xs, Zs = X[:, sub], Z[:, sub]
-        # (settled in turn from every 64th, ...: each level starts close to its answer)
-        first = split_planar(Xs, Zs, owner, stiffness, load[sub], moment[sub], ch, links, reach, None,
-                             fallback=False)
-        near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
-        active = first.active[:, near]
+        active = _coarse_start(X, Z, owner, stiffness, load, moment, chain, links, reach)
     before = like.problem if like is not None and isinstance(like.problem, _PlanarProblem) else None
     prob = _PlanarProblem(X, Z, owner, stiffness, load, moment, chain, links, before)
     Zp = prob.Z
@@ -974,13 +995,47 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     cand = Zp < zmin + max(reach, 4 * FLOOR_SINK)
     if active is None:
         active = Zp < zmin + 4 * FLOOR_SINK
-    A = active & cand
+    N, lam, unb, tau, todo = _search_sets(prob, active & cand, cand, iterations, owner.size == 2 * links)
+    loaded = prob.load > 0
+    unbalanced = np.zeros((T, 3))
+    unbalanced[:, 1] = unb
+    unbalanced[~loaded, 0] = -np.maximum(load[~loaded], 0.0)
+    unbalanced[~loaded, 1] = -moment[~loaded]
+    floor = np.zeros((T, 3))
+    floor[:, :2] = lam.T
+    if todo.size and fallback:  # the few left unsettled: the general method's primal fallback
+        N[:, todo], floor[todo], unbalanced[todo], torque = _planar_primal(prob, todo, cand)
+        if torque is not None:
+            tau[:, todo] = torque
+    return Split(N, N > 0, unbalanced, floor, tau if prob.chain is not None else None, prob)
+
+
+def _coarse_start(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
+                  moment: np.ndarray, chain: LineChain | None, links: int, reach: float) -> np.ndarray:
+    """(P, T) a first guess of the loaded sets: the loaded sets change slowly, so those of every
+    8th instant (settled in turn from every 64th, ...: each level starts close to its answer),
+    each instant starting from the nearest."""
+    T = X.shape[1]
+    sub = np.arange(0, T, 8)
+    ch = None if chain is None else LineChain(chain.X[:, sub], chain.ay, chain.compliance, chain.tau0[:, sub])
+    first = split_planar(X[:, sub], Z[:, sub], owner, stiffness, load[sub], moment[sub], ch, links, reach, None,
+                         fallback=False)
+    near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
+    return first.active[:, near]
+
+
+def _search_sets(prob: _PlanarProblem, A: np.ndarray, cand: np.ndarray, iterations: int,
+                 pairs: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The loaded sets from ``A`` (P, T) by rounds of ``_step`` at every loaded instant not yet
+    settled (all columns at once while every instant is: views, no gathers). Returns the last
+    round's forces N (P, T), multipliers lam (2, T), unbalanced moment (T,) and torques (J, T) at
+    each instant, and the instants left unsettled or that the search would cycle on."""
+    Pn, T = A.shape
     N = np.zeros((Pn, T))
     lam = np.zeros((2, T))
     unb = np.zeros(T)
-    tau = np.zeros((max(links - 1, 0), T))
-    loaded = prob.load > 0
-    todo = np.flatnonzero(loaded)
+    tau = np.zeros((max(prob.links - 1, 0), T))
+    todo = np.flatnonzero(prob.load > 0)
     held = np.zeros((Pn, T))  # the primal method's forces: >= 0, balanced where they can be
     feasible = np.zeros(T, dtype=bool)  # ``held`` is set
     last = np.zeros((Pn, T), dtype=bool)  # each instant's set the round before
@@ -994,19 +1049,12 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         Ac = A if full else A[:, cols]
         Nc, lk, ub = prob.solve(Ac, cols)
         Xc = prob.X if full else prob.X[:, cols]
-        Zc = Zp if full else Zp[:, cols]
-        if prob.chain is not None:
-            tc = prob.torque(Nc, at)
-            gaps = prob.gaps(tc, at, lk)
-        else:
-            tc = None
-            gaps = Zc - lk[0] - lk[1] * Xc
+        tc, gaps = _torques_and_gaps(prob, Nc, lk, at, Xc)
         cc = cand if full else cand[:, cols]
-        drop, grow, tip = _step(Ac, Nc, gaps, ub, cc, Xc, prob.load[cols], held, feasible, cols,
-                           owner.size == 2 * links, it < 2)
+        drop, grow, tip = _step(Ac, Nc, gaps, ub, cc, Xc, prob.load[cols], held, feasible, cols, pairs, it < 2)
         new = (Ac & ~drop) | grow
         # a set that cannot hold the moment, whose points in would bring back the set before
-        # (which some force left): the search would cycle; the fallback below finishes it
+        # (which some force left): the search would cycle; the fallback finishes it
         back = tip & (new == (last if full else last[:, cols])).all(axis=0)
         last[:, at] = Ac
         done = (new == Ac).all(axis=0) | back
@@ -1024,34 +1072,39 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         todo = cols[~done]
         stuck.append(cols[back])
     todo = np.concatenate([todo, *stuck]) if stuck else todo
-    unbalanced = np.zeros((T, 3))
-    unbalanced[:, 1] = unb
-    unbalanced[~loaded, 0] = -np.maximum(load[~loaded], 0.0)
-    unbalanced[~loaded, 1] = -moment[~loaded]
-    floor = np.zeros((T, 3))
-    floor[:, :2] = lam.T
-    if todo.size and fallback:  # the few left unsettled: the general method's primal fallback
-        target = np.zeros((T, 3))
-        target[:, 0] = np.maximum(load, 0.0)
-        target[:, 1] = moment
-        Jn = prob.Xj.shape[0] if prob.chain is not None else 0
-        spatial = None if prob.chain is None else Chain(
-            prob.Xj[:, todo].T, np.zeros((todo.size, Jn)), np.zeros((todo.size, Jn)),
-            np.broadcast_to(prob.ay, (todo.size, Jn)).astype(float),
-            prob.compliance, prob.tau0[:, todo].T)
-        gen = _Problem(prob.X[:, todo].T, np.zeros((todo.size, Pn)), prob.Z[:, todo].T, owner, stiffness,
-                       target[todo], spatial, True, links)
-        local = np.arange(todo.size)
-        Np, _ = _primal(gen, local, np.ascontiguousarray(cand[:, todo].T))
-        Ns, ls, us = _solve_active(gen, local, Np > 0)
-        good = (Ns >= -1e-9 * target[todo, :1]).all(axis=1)
-        N[:, todo] = np.where(good[:, None], np.maximum(Ns, 0.0), Np).T
-        floor[todo] = np.where(good[:, None], ls, 0.0)
-        unbalanced[todo] = us
-        if prob.chain is not None:
-            tau[:, todo] = gen.torque(np.ascontiguousarray(N[:, todo].T), local).T
-    torque = tau if prob.chain is not None else None
-    return Split(N, N > 0, unbalanced, floor, torque, prob)
+    return N, lam, unb, tau, todo
+
+
+def _torques_and_gaps(prob: _PlanarProblem, Nc: np.ndarray, lk: np.ndarray, at: np.ndarray | slice,
+                      Xc: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
+    """The joint torques (J, R) (None without a chain) with forces Nc (P, R) at samples ``at``,
+    and each point's gap (P, R) to the loaded body's floor ``lk`` (2, R) with the servos yielding."""
+    if prob.chain is not None:
+        tc = prob.torque(Nc, at)
+        return tc, prob.gaps(tc, at, lk)
+    return None, prob.Z[:, at] - lk[0] - lk[1] * Xc
+
+
+def _planar_primal(prob: _PlanarProblem, todo: np.ndarray,
+                   cand: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """The instants ``todo`` the planar search left, finished by the general split's primal method
+    (``_finish_primal``) on a ``_Problem`` of those instants alone. Returns N (P, R), floor (R, 3),
+    unbalanced (R, 3) and the torques (J, R) (None without a chain)."""
+    Pn, T = prob.X.shape
+    R = todo.size
+    target = np.zeros((T, 3))
+    target[:, 0] = prob.load
+    target[:, 1] = prob.moment
+    Jn = prob.Xj.shape[0] if prob.chain is not None else 0
+    spatial = None if prob.chain is None else Chain(
+        prob.Xj[:, todo].T, np.zeros((R, Jn)), np.zeros((R, Jn)),
+        np.broadcast_to(prob.ay, (R, Jn)).astype(float), prob.compliance, prob.tau0[:, todo].T)
+    gen = _Problem(prob.X[:, todo].T, np.zeros((R, Pn)), prob.Z[:, todo].T, prob.owner, prob.stiffness,
+                   target[todo], spatial, True, prob.links)
+    local = np.arange(R)
+    N, floor, unbalanced = _finish_primal(gen, local, np.ascontiguousarray(cand[:, todo].T))
+    torque = gen.torque(np.ascontiguousarray(N), local).T if prob.chain is not None else None
+    return N.T, floor, unbalanced, torque
 
 
 def _step(A: np.ndarray, Nc: np.ndarray, gaps: np.ndarray, ub: np.ndarray, cand: np.ndarray, X: np.ndarray,
@@ -1067,17 +1120,39 @@ def _step(A: np.ndarray, Nc: np.ndarray, gaps: np.ndarray, ub: np.ndarray, cand:
 
     A primal active-set method: where the forces are >= 0 and balanced they are taken (``held``)
     and the points pushed into the floor deepest along the body (each run's lowest: one per
-    trough) come in; where some force went negative the step from ``held`` toward ``Nc`` stops
-    where the first reaches 0, and that point leaves. Its energy falls every round, so it cannot
-    cycle. Until an instant has balanced forces >= 0 (``feasible``), every point whose force went
-    negative leaves at once, and a set that cannot hold the moment (a point, the body tipping)
-    also takes the point it tips onto: rotating about the loaded points' centre of load toward
-    the unbalanced moment, the one with the smallest gap per lever."""
+    trough, ``_trough_lows``) come in; where some force went negative the step from ``held``
+    toward ``Nc`` stops where the first reaches 0, and that point leaves (``_step_back``). Its
+    energy falls every round, so it cannot cycle. Until an instant has balanced forces >= 0
+    (``feasible``), every point whose force went negative leaves at once, and a set that cannot
+    hold the moment (a point, the body tipping) also takes the point it tips onto
+    (``_tip_onto``)."""
     drop = A & (Nc <= 1e-10 * load)
     out = drop.any(axis=0)
-    deep = cand & ~A & (gaps < -1e-10)
+    free = cand & ~A
+    low = _trough_lows(free & (gaps < -1e-10), gaps, pairs)
+    tip = ~out & (np.abs(ub) > 1e-9 * (1.0 + load))
+    grow = low if exchange else np.where(out, False, low)
+    if tip.any():
+        _tip_onto(np.flatnonzero(tip), Nc, X, ub, gaps, free, grow)
+    good = ~out & ~tip  # balanced forces >= 0: the primal method's point
+    if cols.size == held.shape[1]:  # every sample (in order): no column gather
+        np.copyto(held, Nc, where=good[None, :])
+        feasible |= good
+    else:
+        c = cols[good]
+        held[:, c] = Nc[:, good]
+        feasible[c] = True
+    step = out & feasible[cols] & (not exchange)
+    if step.any():
+        _step_back(np.flatnonzero(step), cols, Nc, held, drop)
+    return drop, grow, tip
+
+
+def _trough_lows(deep: np.ndarray, gaps: np.ndarray, pairs: bool) -> np.ndarray:
+    """(P, R) of the points pushed into the floor (``deep``), the lowest of each run along the
+    body (one per trough); pairs: the lower corner of each link's pair stands for its link."""
     g = np.where(deep, gaps, np.inf)
-    if pairs:  # two corners per link: the lower of each pair stands for its link
+    if pairs:
         P = g.shape[0]
         g2 = g.reshape(P // 2, 2, -1)
         second = g2[:, 1] < g2[:, 0]
@@ -1089,40 +1164,38 @@ def _step(A: np.ndarray, Nc: np.ndarray, gaps: np.ndarray, ub: np.ndarray, cand:
     low[:-1] &= gl[:-1] <= gl[1:]
     if pairs:
         low = np.stack([low & ~second, low & second], axis=1).reshape(g.shape)
-    tip = ~out & (np.abs(ub) > 1e-9 * (1.0 + load))
-    grow = low if exchange else np.where(out, False, low)
-    if tip.any():
-        t = np.flatnonzero(tip)
-        Nt = np.maximum(Nc[:, t], 0.0)
-        cx = (Nt * X[:, t]).sum(axis=0) / np.maximum(Nt.sum(axis=0), 1e-300)
-        lever = (X[:, t] - cx) * np.sign(-ub[t])
-        ok = cand[:, t] & ~A[:, t] & (lever > 1e-6)
-        score = np.where(ok, np.maximum(gaps[:, t], 0.0) / np.where(ok, lever, 1.0), np.inf)
-        best = score.argmin(axis=0)
-        has = np.isfinite(score[best, np.arange(t.size)])
-        grow[best[has], t[has]] = True
-    good = ~out & ~tip  # balanced forces >= 0: the primal method's point
-    if cols.size == held.shape[1]:  # every sample (in order): no column gather
-        np.copyto(held, Nc, where=good[None, :])
-        feasible |= good
-    else:
-        c = cols[good]
-        held[:, c] = Nc[:, good]
-        feasible[c] = True
-    step = out & feasible[cols] & (not exchange)
-    if step.any():
-        s = np.flatnonzero(step)
-        c = cols[s]
-        Nh, Ny, d = held[:, c], Nc[:, s], drop[:, s]
-        down = d & (Ny < Nh)
-        ratio = np.where(down, Nh / np.where(down, Nh - Ny, 1.0), np.inf)
-        k = ratio.argmin(axis=0)
-        i = np.arange(s.size)
-        moved = Nh + np.minimum(ratio[k, i], 1.0) * (Ny - Nh)
-        np.maximum(moved, 0.0, out=moved)
-        moved[k, i] = 0.0
-        held[:, c] = moved
-        first = np.zeros_like(d)
-        first[k, i] = True
-        drop[:, s] = d & (first | ~down)  # the point that reaches 0 (and any already at 0)
-    return drop, grow, tip
+    return low
+
+
+def _tip_onto(t: np.ndarray, Nc: np.ndarray, X: np.ndarray, ub: np.ndarray, gaps: np.ndarray, free: np.ndarray,
+              grow: np.ndarray) -> None:
+    """At the columns ``t`` whose set cannot hold the moment, add to ``grow`` (in place) the point
+    the body tips onto: rotating about the loaded points' centre of load toward the unbalanced
+    moment ``ub``, the one of the ``free`` candidates with the smallest gap per lever."""
+    Nt = np.maximum(Nc[:, t], 0.0)
+    cx = (Nt * X[:, t]).sum(axis=0) / np.maximum(Nt.sum(axis=0), 1e-300)
+    lever = (X[:, t] - cx) * np.sign(-ub[t])
+    ok = free[:, t] & (lever > 1e-6)
+    score = np.where(ok, np.maximum(gaps[:, t], 0.0) / np.where(ok, lever, 1.0), np.inf)
+    best = score.argmin(axis=0)
+    has = np.isfinite(score[best, np.arange(t.size)])
+    grow[best[has], t[has]] = True
+
+
+def _step_back(s: np.ndarray, cols: np.ndarray, Nc: np.ndarray, held: np.ndarray, drop: np.ndarray) -> None:
+    """The primal step at columns ``s`` (of ``cols``) where some force went negative: from the
+    held forces toward ``Nc`` until the first reaches 0 (``held`` moved there, in place); only that
+    point (and any already at 0) is dropped (``drop`` narrowed in place)."""
+    c = cols[s]
+    Nh, Ny, d = held[:, c], Nc[:, s], drop[:, s]
+    down = d & (Ny < Nh)
+    ratio = np.where(down, Nh / np.where(down, Nh - Ny, 1.0), np.inf)
+    k = ratio.argmin(axis=0)
+    i = np.arange(s.size)
+    moved = Nh + np.minimum(ratio[k, i], 1.0) * (Ny - Nh)
+    np.maximum(moved, 0.0, out=moved)
+    moved[k, i] = 0.0
+    held[:, c] = moved
+    first = np.zeros_like(d)
+    first[k, i] = True
+    drop[:, s] = d & (first | ~down)  # the point that reaches 0 (and any already at 0)

@@ -174,111 +174,184 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
     of support are examined (all at once), and only where the body's pair differs from it is the
     body followed sample by sample.
     """
+    walk = _Settling(frames, qs, gravity, inertia_yy, dt, slope, block)
     T = frames.samples
-    gamma, height = qs.gamma.copy(), qs.height.copy()
-    a, b = qs.a.copy(), qs.b.copy()
-    boundary = np.zeros(T, dtype=bool)
-    falling = np.zeros(T, dtype=bool)
-    falls: list[Fall] = []
     if T < 2:
-        return Rocking(gamma, height, boundary, falling, falls, a, b)
-    cog = frames.cog
-    tan_slope = math.tan(slope)
-    M = float(frames.frames.masses.sum())
-    changes = np.flatnonzero((qs.a[1:] != qs.a[:-1]) | (qs.b[1:] != qs.b[:-1])) + 1
-    # the previous quasi-static pair carried to every change, all at once
-    pre = _pair_state(frames, cog, qs.a[changes - 1], qs.b[changes - 1], changes, tan_slope)
-    pre_ok = _valid(pre)
-    at_change = {int(k): i for i, k in enumerate(changes)}
-
-    def qpair(k: int) -> tuple[int, int]:
-        return int(qs.a[k]), int(qs.b[k])
-
-    def write(rows: np.ndarray, pair: tuple[int, int], st: _PairState) -> None:
-        gamma[rows], height[rows], a[rows], b[rows] = st.gamma, st.height, pair[0], pair[1]
-
-    cur = qpair(0)
+        return walk.rocking()
+    cur = walk.qpair(0)
     t = 1  # the body follows ``cur`` up to t - 1
-    ci = 0
     carried = 0  # samples the current carry has gone one at a time
     while t < T:
-        if cur == qpair(t):  # following the quasi-static rest: jump to its next change
+        if cur == walk.qpair(t):  # following the quasi-static rest: jump to its next change
             carried = 0
-            while ci < changes.size and changes[ci] <= t:
-                ci += 1
-            if ci >= changes.size:
-                break
-            t = int(changes[ci])
+            t = walk.next_change(t)
             continue
         # the body's pair is not the quasi-static one at t: is it still valid there?
-        i = at_change.get(t)
-        if i is not None and cur == qpair(t - 1):
-            st = _take(pre, slice(i, i + 1))
-            ok = bool(pre_ok[i])
-        else:
-            st = _pair_state(frames, cog, cur[0], cur[1], np.array([t]), tan_slope)
-            ok = bool(_valid(st)[0])
+        st, ok = walk.check(cur, t)
         if ok:  # carry it while valid (or until the quasi-static rest comes back to it)
-            # valid at t, and not the quasi-static pair there: the first sample is kept as found
-            # (most carries end within a sample or two: no block of them at first)
-            gamma[t], height[t], a[t], b[t] = st.gamma[0], st.height[0], cur[0], cur[1]
             carried += 1
-            if carried <= 2:
-                t += 1
-                continue
-            stop = t + 1
-            while stop < T:
-                rows = np.arange(stop, min(T, stop + block))
-                bs = _pair_state(frames, cog, cur[0], cur[1], rows, tan_slope)
-                keep = _valid(bs) & ~((qs.a[rows] == cur[0]) & (qs.b[rows] == cur[1]))
-                n = int(np.argmin(keep)) if not keep.all() else rows.size
-                if n:
-                    write(rows[:n], cur, _take(bs, slice(0, n)))
-                stop += n
-                if n < rows.size:
-                    break
-            t = stop
+            t = walk.carry(cur, t, st, carried)
             continue
         carried = 0
         # the body's pair fails at t: a new point touches (hand-over) or the CoG leaves (fall)
         foot = float(st.foot[0])
         if -_FOOT_TOL <= foot <= 1 + _FOOT_TOL:
-            new = qpair(t) if abs(float(_wrap(gamma[t] - st.gamma[0]))) < 0.02 else \
-                _bridge_at(frames, cog, float(st.gamma[0]), t, tan_slope)
-            boundary[t] = True
-            if new != qpair(t):
-                write(np.array([t]), new, _pair_state(frames, cog, new[0], new[1], np.array([t]), tan_slope))
-            cur = new
+            cur = walk.hand_over(cur, t, st)
             t += 1
             continue
+        cur, t = walk.tip(cur, t, foot)
+    return walk.rocking()
+
+
+class _Settling:
+    """``settle_planar``'s walk through the samples: the rest written so far (starting as the
+    quasi-static one) and the quasi-static rest's changes of support, examined all at once."""
+
+    def __init__(self, frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inertia_yy: np.ndarray,
+                 dt: float, slope: float, block: int):
+        T = frames.samples
+        self.frames, self.qs, self.dt, self.block = frames, qs, dt, block
+        self.gravity, self.inertia_yy = gravity, inertia_yy
+        self.gamma, self.height = qs.gamma.copy(), qs.height.copy()
+        self.a, self.b = qs.a.copy(), qs.b.copy()
+        self.boundary = np.zeros(T, dtype=bool)
+        self.falling = np.zeros(T, dtype=bool)
+        self.falls: list[Fall] = []
+        if T < 2:
+            return
+        self.cog = frames.cog
+        self.tan_slope = math.tan(slope)
+        self.M = float(frames.frames.masses.sum())
+        self.changes = np.flatnonzero((qs.a[1:] != qs.a[:-1]) | (qs.b[1:] != qs.b[:-1])) + 1
+        # the previous quasi-static pair carried to every change, all at once
+        self.pre = _pair_state(frames, self.cog, qs.a[self.changes - 1], qs.b[self.changes - 1], self.changes,
+                               self.tan_slope)
+        self.pre_ok = _valid(self.pre)
+        self.at_change = {int(k): i for i, k in enumerate(self.changes)}
+        self.ci = 0  # the next change not yet passed
+
+    def rocking(self) -> Rocking:
+        return Rocking(self.gamma, self.height, self.boundary, self.falling, self.falls, self.a, self.b)
+
+    def qpair(self, k: int) -> tuple[int, int]:
+        """The quasi-static rest's support pair at sample k."""
+        return int(self.qs.a[k]), int(self.qs.b[k])
+
+    def pair_state(self, pair: tuple[int, int], rows: np.ndarray) -> _PairState:
+        return _pair_state(self.frames, self.cog, pair[0], pair[1], rows, self.tan_slope)
+
+    def write(self, rows: np.ndarray, pair: tuple[int, int], st: _PairState) -> None:
+        self.gamma[rows], self.height[rows], self.a[rows], self.b[rows] = st.gamma, st.height, pair[0], pair[1]
+
+    def next_change(self, t: int) -> int:
+        """The first change of the quasi-static pair after sample t (the end: none left)."""
+        changes = self.changes
+        while self.ci < changes.size and changes[self.ci] <= t:
+            self.ci += 1
+        return int(changes[self.ci]) if self.ci < changes.size else self.frames.samples
+
+    def check(self, cur: tuple[int, int], t: int) -> tuple[_PairState, bool]:
+        """The pair ``cur`` carried to sample t and whether the body can rest on it there (the
+        changes' states were found at once: taken from there when they fit)."""
+        i = self.at_change.get(t)
+        if i is not None and cur == self.qpair(t - 1):
+            return _take(self.pre, slice(i, i + 1)), bool(self.pre_ok[i])
+        st = self.pair_state(cur, np.array([t]))
+        return st, bool(_valid(st)[0])
+
+    def carry(self, cur: tuple[int, int], t: int, st: _PairState, carried: int) -> int:
+        """Keep the body on ``cur`` from sample t (valid there, ``st``) while it stays valid and
+        the quasi-static rest is elsewhere; returns the first sample not carried. Most carries end
+        within a sample or two: blocks of samples only from the third on."""
+        self.gamma[t], self.height[t], self.a[t], self.b[t] = st.gamma[0], st.height[0], cur[0], cur[1]
+        if carried <= 2:
+            return t + 1
+        qs, T, block = self.qs, self.frames.samples, self.block
+        stop = t + 1
+        while stop < T:
+            rows = np.arange(stop, min(T, stop + block))
+            bs = self.pair_state(cur, rows)
+            keep = _valid(bs) & ~((qs.a[rows] == cur[0]) & (qs.b[rows] == cur[1]))
+            n = int(np.argmin(keep)) if not keep.all() else rows.size
+            if n:
+                self.write(rows[:n], cur, _take(bs, slice(0, n)))
+            stop += n
+            if n < rows.size:
+                break
+        return stop
+
+    def hand_over(self, cur: tuple[int, int], t: int, st: _PairState) -> tuple[int, int]:
+        """The CoG's foot is still over ``cur`` but a new point touches at t: the pair the body
+        goes on with (the quasi-static one if its floor is close, else the bridge under the foot)."""
+        new = self.qpair(t) if abs(float(_wrap(self.gamma[t] - st.gamma[0]))) < 0.02 else \
+            _bridge_at(self.frames, self.cog, float(st.gamma[0]), t, self.tan_slope)
+        self.boundary[t] = True
+        if new != self.qpair(t):
+            self.write(np.array([t]), new, self.pair_state(new, np.array([t])))
+        return new
+
+    def tip(self, cur: tuple[int, int], t: int, foot: float) -> tuple[tuple[int, int], int]:
+        """The CoG's foot has left ``cur`` at sample t (``foot`` < 0: behind it): the fall over its
+        end and the landing. Returns the pair after it and the next sample to examine."""
+        T = self.frames.samples
         pivot = cur[0] if foot < 0 else cur[1]
-        fall, landed_pair = _fall(frames, cur, pivot, t, M, float(gravity[0]), float(gravity[1]),
-                                  inertia_yy, dt, gamma, height, tan_slope)
+        fall, landed_pair = _fall(self.frames, cur, pivot, t, self.M, float(self.gravity[0]), float(self.gravity[1]),
+                                  self.inertia_yy, self.dt, self.gamma, self.height, self.tan_slope)
         if fall.landed == fall.first:  # it lands at once: no fall, the next rest at once
-            boundary[t] = True
-            cur = qpair(t)
-            t += 1
-            continue
-        falls.append(fall)
-        falling[fall.first:fall.landed] = True
-        a[fall.first:fall.landed], b[fall.first:fall.landed] = pivot, pivot
+            self.boundary[t] = True
+            return self.qpair(t), t + 1
+        self.falls.append(fall)
+        self.falling[fall.first:fall.landed] = True
+        self.a[fall.first:fall.landed], self.b[fall.first:fall.landed] = pivot, pivot
         j = fall.landed
         if j >= T:
-            break
-        boundary[j] = True
-        cur = qpair(j)
+            return cur, T
+        self.boundary[j] = True
+        cur = self.qpair(j)
         if landed_pair is not None and landed_pair != cur:
             # where it landed, if that is a rest (else the rest the shape has by then)
-            st = _pair_state(frames, cog, landed_pair[0], landed_pair[1], np.array([j]), tan_slope)
+            st = self.pair_state(landed_pair, np.array([j]))
             if _valid(st)[0]:
                 cur = landed_pair
-                write(np.array([j]), cur, st)
-        t = j + 1
-    return Rocking(gamma, height, boundary, falling, falls, a, b)
+                self.write(np.array([j]), cur, st)
+        return cur, j + 1
 
 
 def _take(st: _PairState, sel) -> _PairState:
     return _PairState(st.gamma[sel], st.height[sel], st.foot[sel], st.low[sel])
+
+
+class _Pivoting:
+    """A planar body leaving the support pair ``old``: its geometry about a pivot corner along the
+    samples, and its pivot equation (module notes)."""
+
+    def __init__(self, frames: PlanarBody, old: tuple[int, int], M: float, g_along: float, g_up: float,
+                 inertia_yy: np.ndarray):
+        self.frames, self.old = frames, old
+        self.M, self.g_along, self.g_up = M, g_along, g_up
+        self.Isum = float(inertia_yy.sum())
+        self.masses = frames.frames.masses
+
+    def geometry(self, rows: np.ndarray, pv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(carried floor angle (R,), CoG - pivot (R, 2), inertia about the pivot (R,)) at ``rows``
+        (consecutive samples: slices)."""
+        frames = self.frames
+        Cx, Cz = frames.cornerT_x, frames.cornerT_z
+        ia, ib = self.old
+        span = slice(int(rows[0]), int(rows[-1]) + 1)
+        xa, za = Cx[ia, span], Cz[ia, span]
+        xb, zb = Cx[ib, span], Cz[ib, span]
+        px, pz = Cx[pv, span], Cz[pv, span]
+        dx, dz = frames.cx[span] - px[:, None], frames.cz[span] - pz[:, None]
+        r = np.stack([frames.gx[span] - px, frames.gz[span] - pz], axis=1)
+        return np.arctan2(zb - za, xb - xa), r, (dx * dx + dz * dz) @ self.masses + self.Isum
+
+    def accel(self, g: float, r0: float, r1: float, Ip: float) -> float:
+        """Angular acceleration about +y of the body pivoting with the floor at angle g:
+        (r x M g)_y / I_p, r = CoG - pivot in the floor frame (X along, Z up)."""
+        c, s = math.cos(g), math.sin(g)
+        X, Z = r0 * c + r1 * s, -r0 * s + r1 * c
+        return self.M * (Z * self.g_along - X * self.g_up) / Ip
 
 
 def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float, g_along: float, g_up: float,
@@ -291,47 +364,19 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     The body pivots about a material corner; when another corner reaches the floor and the CoG
     is beyond it, the body rolls on over that one (a box tipping over its edge); when the CoG is
     between the two, it has landed. The geometry of a block of samples is taken at once, the
-    rotation integrated through it, then the block checked for a landing at once.
+    rotation integrated through it (``_rotate_through``), then the block checked for a landing at
+    once (``_first_touch``, ``_roll_on``).
     """
     T = frames.samples
-    ia, ib = old
-    Isum = float(inertia_yy.sum())
-    masses = frames.frames.masses
-
-    Cx, Cz = frames.cornerT_x, frames.cornerT_z
-
-    def geometry(rows: np.ndarray, pv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(carried floor angle (R,), CoG - pivot (R, 2), inertia about the pivot (R,)) at ``rows``
-        (consecutive samples: slices)."""
-        span = slice(int(rows[0]), int(rows[-1]) + 1)
-        xa, za = Cx[ia, span], Cz[ia, span]
-        xb, zb = Cx[ib, span], Cz[ib, span]
-        px, pz = Cx[pv, span], Cz[pv, span]
-        dx, dz = frames.cx[span] - px[:, None], frames.cz[span] - pz[:, None]
-        r = np.stack([frames.gx[span] - px, frames.gz[span] - pz], axis=1)
-        return np.arctan2(zb - za, xb - xa), r, (dx * dx + dz * dz) @ masses + Isum
-
-    def accel(g: float, r0: float, r1: float, Ip: float) -> float:
-        """Angular acceleration about +y of the body pivoting with the floor at angle g:
-        (r x M g)_y / I_p, r = CoG - pivot in the floor frame (X along, Z up)."""
-        c, s = math.cos(g), math.sin(g)
-        X, Z = r0 * c + r1 * s, -r0 * s + r1 * c
-        return M * (Z * g_along - X * g_up) / Ip
-
+    body = _Pivoting(frames, old, M, g_along, g_up, inertia_yy)
     # the fall turns the floor angle (body frame) the way the CoG went: + when over the ahead end
-    sign = 1.0 if pivot == ib else -1.0
-    # the start: where the CoG's offset past the pivot (carried frame) crosses zero
+    sign = 1.0 if pivot == old[1] else -1.0
     last = min(T, k + max(1, int(math.ceil(LONGEST_FALL / dt))))
     # samples k - 1, k and the first block's at once
-    g_, r_, I_ = geometry(np.arange(k - 1, min(last, k + block)), pivot)
-    g2, r2, I2 = g_[:2], r_[:2], I_[:2]
+    g_, r_, I_ = body.geometry(np.arange(k - 1, min(last, k + block)), pivot)
+    start, prev = _balance_point(body, g_[:2], r_[:2], I_[:2], k, dt)
     ahead: tuple[np.ndarray, np.ndarray, np.ndarray] | None = (g_[1:], r_[1:], I_[1:])
-    l0 = accel(g2[0], r2[0, 0], r2[0, 1], I2[0])
-    l1 = accel(g2[1], r2[1, 0], r2[1, 1], I2[1])
-    frac = float(np.clip(l0 / (l0 - l1), 0.0, 1.0)) if l0 * l1 < 0 else 0.0
-    start = (k - 1 + frac) * dt
     phi, omega = 0.0, 0.0
-    prev = (g2[0] + frac * (g2[1] - g2[0]), r2[0] + frac * (r2[1] - r2[0]), I2[0] + frac * (I2[1] - I2[0]))
     t_prev = start
     landed_on = None
     j = k
@@ -340,83 +385,19 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
         if ahead is not None:  # the first block (j = k): found with the start
             (gc, rc, Ic), ahead = ahead, None
         else:
-            gc, rc, Ic = geometry(rows, pivot)
-        gl, rl, il = gc.tolist(), rc.tolist(), Ic.tolist()  # Python floats: the loop below is scalar
-        state = []
-        back = False
-        for m in range(rows.size):
-            span = int(rows[m]) * dt - t_prev
-            n = max(1, int(math.ceil(span / SUBSTEP - 1e-6)))
-            h = span / n
-            g0, g1 = float(prev[0]), gl[m]
-            x0, x1, z0, z1 = float(prev[1][0]), rl[m][0], float(prev[1][1]), rl[m][1]
-            i0, i1 = float(prev[2]), il[m]
-            dg, dx, dz, di = g1 - g0, x1 - x0, z1 - z0, i1 - i0
-            cos, sin = math.cos, math.sin
-
-            for i in range(n):  # RK4 on (phi, omega); ``accel`` written out, the geometry
-                # interpolated across the sample
-                s0, sm, s1 = i / n, (i + 0.5) / n, (i + 1) / n
-                ga, ra0, ra1, Ia = g0 + s0 * dg, x0 + s0 * dx, z0 + s0 * dz, i0 + s0 * di
-                gm, rm0, rm1, Im = g0 + sm * dg, x0 + sm * dx, z0 + sm * dz, i0 + sm * di
-                gb, rb0, rb1, Ib = g0 + s1 * dg, x0 + s1 * dx, z0 + s1 * dz, i0 + s1 * di
-                c, s = cos(ga + phi), sin(ga + phi)
-                k1v, k1x = M * ((-ra0 * s + ra1 * c) * g_along - (ra0 * c + ra1 * s) * g_up) / Ia, omega
-                p = phi + 0.5 * h * k1x
-                c, s = cos(gm + p), sin(gm + p)
-                k2v, k2x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k1v
-                p = phi + 0.5 * h * k2x
-                c, s = cos(gm + p), sin(gm + p)
-                k3v, k3x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k2v
-                p = phi + h * k3x
-                c, s = cos(gb + p), sin(gb + p)
-                k4v, k4x = M * ((-rb0 * s + rb1 * c) * g_along - (rb0 * c + rb1 * s) * g_up) / Ib, omega + h * k3v
-                phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
-                omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
-            prev, t_prev = (gl[m], rl[m], il[m]), int(rows[m]) * dt
-            if sign * phi < 0:
-                back = True
-                break
-            state.append((phi, omega, prev, t_prev))
+            gc, rc, Ic = body.geometry(rows, pivot)
+        state, back, (phi, omega, prev, t_prev) = _rotate_through(body, gc, rc, Ic, rows, dt, sign,
+                                                                  (phi, omega, prev, t_prev))
         n = len(state)
         if n:
-            sub = rows[:n]
-            gd = gc[:n] + np.array([st[0] for st in state])
-            c, s = np.cos(gd), np.sin(gd)
-            px, pz = Cx[pivot, sub[0]:sub[-1] + 1], Cz[pivot, sub[0]:sub[-1] + 1]
-            z = frames.heights(gd, slice(sub[0], sub[-1] + 1), px, pz)  # row = material identity
-            z[pivot] = np.inf
-            hit = z.min(axis=0) < -_LAND_TOL
-            f = int(np.argmax(hit)) if hit.any() else n
-            gamma[sub[:f]] = gd[:f]
-            height[sub[:f]] = -rc[:f, 0] * s[:f] + rc[:f, 1] * c[:f]
+            f, gd, z, c, s = _first_touch(frames, pivot, rows[:n], gc[:n], rc[:n], state, gamma, height)
             if f < n:
-                # a corner reached the floor at sample sub[f]: roll on over it, or landed
+                # a corner reached the floor at sample rows[f]: roll on over it, or landed
                 phi, omega, prev, t_prev = state[f]
-                row, g, cf, sf = int(sub[f]), float(gd[f]), float(c[f]), float(s[f])
-                zz, P = z[:, f].copy(), np.array([px[f], pz[f]])
-                rg = rc[f]
-                cxr, czr = frames.corners_at(row)
-                while zz.min() < -_LAND_TOL:
-                    i = int(np.argmin(zz))
-                    xc = (cxr[i] - P[0]) * cf + (czr[i] - P[1]) * sf
-                    xg = rg[0] * cf + rg[1] * sf - (-rg[0] * sf + rg[1] * cf) * tan_slope
-                    if not (xc * xg > 0 and abs(xg) > abs(xc)):
-                        landed_on = (pivot, i) if xc > 0 else (i, pivot)
-                        break
-                    pivot = i  # the CoG is beyond it
-                    P = np.array([cxr[i], czr[i]])
-                    zz = (czr - P[1]) * cf - (cxr - P[0]) * sf
-                    zz[pivot] = np.inf
-                    gnew, rnew, Inew = geometry(np.array([row]), pivot)
-                    rg = rnew[0]
-                    prev = (gnew[0], rnew[0], Inew[0])
-                if landed_on is not None:
-                    j = row
-                    break
-                gamma[row] = g
-                height[row] = -rg[0] * sf + rg[1] * cf
-                j = row + 1
+                row = int(rows[f])
+                pivot, landed_on, prev = _roll_on(body, pivot, row, (float(gd[f]), float(c[f]), float(s[f])),
+                                                  z[:, f].copy(), rc[f], prev, tan_slope, gamma, height)
+                j = row if landed_on is not None else row + 1
                 continue
         if back:
             landed_on = old
@@ -424,6 +405,115 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
             break
         j = int(rows[-1]) + 1
     return Fall(start, k, j, pivot, abs(phi), abs(omega)), landed_on
+
+
+def _balance_point(body: _Pivoting, g2: np.ndarray, r2: np.ndarray, I2: np.ndarray, k: int,
+                   dt: float) -> tuple[float, tuple]:
+    """When the fall starts (s) and the geometry there: where the CoG's offset past the pivot
+    (its acceleration about it) crosses zero between samples k - 1 and k (at k - 1 if it does not)."""
+    l0 = body.accel(g2[0], r2[0, 0], r2[0, 1], I2[0])
+    l1 = body.accel(g2[1], r2[1, 0], r2[1, 1], I2[1])
+    frac = float(np.clip(l0 / (l0 - l1), 0.0, 1.0)) if l0 * l1 < 0 else 0.0
+    prev = (g2[0] + frac * (g2[1] - g2[0]), r2[0] + frac * (r2[1] - r2[0]), I2[0] + frac * (I2[1] - I2[0]))
+    return (k - 1 + frac) * dt, prev
+
+
+def _rotate_through(body: _Pivoting, gc: np.ndarray, rc: np.ndarray, Ic: np.ndarray, rows: np.ndarray, dt: float,
+                    sign: float, at: tuple) -> tuple[list[tuple], bool, tuple]:
+    """Integrate the pivot equation (RK4, steps of at most ``SUBSTEP``, the geometry interpolated
+    across each sample) from ``at`` = (phi, omega, geometry, time) through the samples ``rows``
+    whose geometry is gc, rc, Ic. Returns each sample's (phi, omega, geometry, time), whether the
+    body fell back onto its old pair (phi turned against ``sign``: the samples stop there) and the
+    state reached."""
+    M, g_along, g_up = body.M, body.g_along, body.g_up
+    phi, omega, prev, t_prev = at
+    gl, rl, il = gc.tolist(), rc.tolist(), Ic.tolist()  # Python floats: the loop below is scalar
+    state = []
+    back = False
+    cos, sin = math.cos, math.sin
+    for m in range(rows.size):
+        span = int(rows[m]) * dt - t_prev
+        n = max(1, int(math.ceil(span / SUBSTEP - 1e-6)))
+        h = span / n
+        g0, g1 = float(prev[0]), gl[m]
+        x0, x1, z0, z1 = float(prev[1][0]), rl[m][0], float(prev[1][1]), rl[m][1]
+        i0, i1 = float(prev[2]), il[m]
+        dg, dx, dz, di = g1 - g0, x1 - x0, z1 - z0, i1 - i0
+
+        for i in range(n):  # RK4 on (phi, omega); ``accel`` written out, the geometry
+            # interpolated across the sample
+            s0, sm, s1 = i / n, (i + 0.5) / n, (i + 1) / n
+            ga, ra0, ra1, Ia = g0 + s0 * dg, x0 + s0 * dx, z0 + s0 * dz, i0 + s0 * di
+            gm, rm0, rm1, Im = g0 + sm * dg, x0 + sm * dx, z0 + sm * dz, i0 + sm * di
+            gb, rb0, rb1, Ib = g0 + s1 * dg, x0 + s1 * dx, z0 + s1 * dz, i0 + s1 * di
+            c, s = cos(ga + phi), sin(ga + phi)
+            k1v, k1x = M * ((-ra0 * s + ra1 * c) * g_along - (ra0 * c + ra1 * s) * g_up) / Ia, omega
+            p = phi + 0.5 * h * k1x
+            c, s = cos(gm + p), sin(gm + p)
+            k2v, k2x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k1v
+            p = phi + 0.5 * h * k2x
+            c, s = cos(gm + p), sin(gm + p)
+            k3v, k3x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k2v
+            p = phi + h * k3x
+            c, s = cos(gb + p), sin(gb + p)
+            k4v, k4x = M * ((-rb0 * s + rb1 * c) * g_along - (rb0 * c + rb1 * s) * g_up) / Ib, omega + h * k3v
+            phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
+            omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
+        prev, t_prev = (gl[m], rl[m], il[m]), int(rows[m]) * dt
+        if sign * phi < 0:
+            back = True
+            break
+        state.append((phi, omega, prev, t_prev))
+    return state, back, (phi, omega, prev, t_prev)
+
+
+def _first_touch(frames: PlanarBody, pivot: int, sub: np.ndarray, gc: np.ndarray, rc: np.ndarray, state: list[tuple],
+                 gamma: np.ndarray, height: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rotated poses of the samples ``sub`` checked at once for a corner below the floor:
+    returns the first such sample's index in ``sub`` (len: none), the floor angles there, every
+    corner's height (C, len) and the angles' cosines and sines; the poses before it are written
+    into ``gamma``/``height``."""
+    n = sub.size
+    gd = gc + np.array([st[0] for st in state])
+    c, s = np.cos(gd), np.sin(gd)
+    px, pz = frames.cornerT_x[pivot, sub[0]:sub[-1] + 1], frames.cornerT_z[pivot, sub[0]:sub[-1] + 1]
+    z = frames.heights(gd, slice(sub[0], sub[-1] + 1), px, pz)  # row = material identity
+    z[pivot] = np.inf
+    hit = z.min(axis=0) < -_LAND_TOL
+    f = int(np.argmax(hit)) if hit.any() else n
+    gamma[sub[:f]] = gd[:f]
+    height[sub[:f]] = -rc[:f, 0] * s[:f] + rc[:f, 1] * c[:f]
+    return f, gd, z, c, s
+
+
+def _roll_on(body: _Pivoting, pivot: int, row: int, angle: tuple[float, float, float], zz: np.ndarray,
+             rg: np.ndarray, prev: tuple, tan_slope: float, gamma: np.ndarray,
+             height: np.ndarray) -> tuple[int, tuple[int, int] | None, tuple]:
+    """Corners reached the floor at sample ``row`` (floor angle, its cos and sin: ``angle``;
+    heights ``zz`` above the pivot's line; CoG - pivot ``rg``): where the CoG is beyond the lowest,
+    the body rolls on over it (a box tipping over its edge: the pose is written and the fall goes
+    on about it); where the CoG is between, it has landed. Returns the pivot, the pair landed on
+    (None: rolling on) and the geometry the integration goes on from."""
+    frames = body.frames
+    g, cf, sf = angle
+    cxr, czr = frames.corners_at(row)
+    P = np.array([frames.cornerT_x[pivot, row], frames.cornerT_z[pivot, row]])
+    while zz.min() < -_LAND_TOL:
+        i = int(np.argmin(zz))
+        xc = (cxr[i] - P[0]) * cf + (czr[i] - P[1]) * sf
+        xg = rg[0] * cf + rg[1] * sf - (-rg[0] * sf + rg[1] * cf) * tan_slope
+        if not (xc * xg > 0 and abs(xg) > abs(xc)):
+            return pivot, ((pivot, i) if xc > 0 else (i, pivot)), prev
+        pivot = i  # the CoG is beyond it
+        P = np.array([cxr[i], czr[i]])
+        zz = (czr - P[1]) * cf - (cxr - P[0]) * sf
+        zz[pivot] = np.inf
+        gnew, rnew, Inew = body.geometry(np.array([row]), pivot)
+        rg = rnew[0]
+        prev = (gnew[0], rnew[0], Inew[0])
+    gamma[row] = g
+    height[row] = -rg[0] * sf + rg[1] * cf
+    return pivot, None, prev
 
 
 # ------------------------------------------------------------------------------ spatial bodies
@@ -463,25 +553,13 @@ def rock_spatial(frames: Frames, points, rest, gravity: np.ndarray, inertia: np.
     gravity: (3,) m/s^2 floor frame (only its component along the floor normal drives a fall);
     inertia: (N, 3) kg m^2 each link's principal moments about its CoM.
     """
-    from gaitc.dynamics.contact import _roll_to_rest, carried_normal, rest_run
+    from gaitc.dynamics.contact import carried_normal
 
+    walk = _SpatialWalk(frames, points, rest, gravity, inertia, dt)
     T = frames.samples
-    up = rest.up.copy()
-    height = rest.height.copy()
-    boundary = np.zeros(T, dtype=bool)
-    falling = np.zeros(T, dtype=bool)
-    falls: list[Fall] = []
     if T < 2:
-        return SpatialRocking(up, height, boundary, falling, falls, _support_table(rest.sets, rest.which))
-    cog = frames.cog
-    down = -rest.up  # the rest, re-rolled after every landing from where the fall put the body
-    which = rest.which.copy()
-    sets = list(rest.sets)
-    g_n = abs(float(gravity[2]))
-    M = float(frames.masses.sum())
-    W = np.stack([points.x, points.y, points.z], axis=-1)
-    Wc = W - cog[:, None, :]
-    pivots: list[tuple[int, int, int]] = []
+        return walk.rocking(rest.sets, rest.which)
+    cog, down, which, sets = frames.cog, walk.down, walk.which, walk.sets
     k = 1
     while k < T:
         nxt = np.flatnonzero(which[k:] != which[k - 1:-1])
@@ -491,60 +569,106 @@ def rock_spatial(frames: Frames, points, rest, gravity: np.ndarray, inertia: np.
         old = sets[which[k - 1]]
         n_c = carried_normal(points, cog, np.array([k]), old, -down[k - 1])[0]
         if float(_angle(n_c, -down[k])) <= TIP_ANGLE:
-            boundary[k] = True
+            walk.boundary[k] = True
             k += 1
             continue
-        fall = _fall_spatial(frames, points, W, old, sets[which[k]], -down[k - 1], -down[k], k, M, g_n, inertia,
-                             dt, up, height)
+        fall = walk.fall(old, sets[which[k]], -down[k - 1], -down[k], k)
         if fall is None:
-            boundary[k] = True
+            walk.boundary[k] = True
             k += 1
             continue
-        j = _record(fall, falls, falling, boundary, pivots)
+        j = walk.record(fall)
+        j, resume = walk.fall_on(fall, j)
+        if j < T:
+            walk.boundary[j] = True
+            walk.rest_from(j, resume)
+        k = j + 1
+    return walk.rocking(sets, which)
+
+
+class _SpatialWalk:
+    """``rock_spatial``'s walk through the rest's changes of support: the rest written so far,
+    re-rolled after every landing from where the fall put the body, and the falls found."""
+
+    def __init__(self, frames: Frames, points, rest, gravity: np.ndarray, inertia: np.ndarray, dt: float):
+        T = frames.samples
+        self.frames, self.points, self.inertia, self.dt = frames, points, inertia, dt
+        self.up = rest.up.copy()
+        self.height = rest.height.copy()
+        self.boundary = np.zeros(T, dtype=bool)
+        self.falling = np.zeros(T, dtype=bool)
+        self.falls: list[Fall] = []
+        self.pivots: list[tuple[int, int, int]] = []  # (first, landed, pivot) of every fall
+        if T < 2:
+            return
+        self.down = -rest.up  # the rest, re-rolled after every landing from where the fall put the body
+        self.which = rest.which.copy()
+        self.sets = list(rest.sets)
+        self.g_n = abs(float(gravity[2]))
+        self.M = float(frames.masses.sum())
+        self.W = np.stack([points.x, points.y, points.z], axis=-1)
+        self.Wc = self.W - frames.cog[:, None, :]
+
+    def rocking(self, sets: list[np.ndarray], which: np.ndarray) -> SpatialRocking:
+        """The result, the supports followed being ``sets[which]`` but the pivot alone while falling."""
+        supports = _support_table(sets, which)
+        for first, landed, pivot in self.pivots:
+            supports[first:landed] = -1
+            supports[first:landed, 0] = pivot
+        return SpatialRocking(self.up, self.height, self.boundary, self.falling, self.falls, supports)
+
+    def fall(self, old: np.ndarray, new: np.ndarray, up0: np.ndarray, up1: np.ndarray, k: int) -> Fall | None:
+        return _fall_spatial(self.frames, self.points, self.W, old, new, up0, up1, k, self.M, self.g_n,
+                             self.inertia, self.dt, self.up, self.height)
+
+    def record(self, fall: Fall) -> int:
+        """Mark the samples of ``fall`` as falling; returns the sample it landed at."""
+        self.falls.append(fall)
+        self.falling[fall.first:fall.landed] = True
+        self.boundary[fall.first:fall.landed] = False
+        self.pivots.append((fall.first, fall.landed, fall.pivot))
+        return fall.landed
+
+    def fall_on(self, fall: Fall, j: int) -> tuple[int, np.ndarray]:
+        """Landed at sample j on the pivot and the point that touched: if the CoG's foot is
+        outside that support too, the body falls on over it (from rest: the landing stops it),
+        again until it lies still. Returns the sample it lies still at and the floor normal the
+        rest goes on from there."""
+        from gaitc.dynamics.contact import _roll_to_rest, carried_normal
+
+        T = self.frames.samples
+        W, Wc, cog = self.W, self.Wc, self.frames.cog
         assert fall.normal is not None  # a spatial fall gives its landing normal
         resume: np.ndarray = fall.normal  # where the rest goes on from
         while j < T and fall.touched >= 0:
             assert fall.normal is not None
-            # landed on the pivot and the point that touched: if the CoG's foot is outside that
-            # support too, the body falls on over it (from rest: the landing stops it)
             z = (W[j] - W[j, fall.pivots[0]]) @ fall.normal
             land = np.union1d(np.array(fall.pivots), np.flatnonzero(z < -_LAND_TOL))
-            n_l = carried_normal(points, cog, np.array([j]), land, fall.normal)[0]
+            n_l = carried_normal(self.points, cog, np.array([j]), land, fall.normal)[0]
             resume = n_l
             if not _pivot(Wc[j], land, n_l):
                 break
             d_roll, S_roll = _roll_to_rest(Wc[j], -fall.normal)
-            again = _fall_spatial(frames, points, W, land, S_roll, fall.normal, -d_roll, j, M, g_n, inertia,
-                                  dt, up, height)
+            again = self.fall(land, S_roll, fall.normal, -d_roll, j)
             if again is None:
                 break
             fall = again
             assert fall.normal is not None
             resume = fall.normal
-            j = _record(fall, falls, falling, boundary, pivots)
-            boundary[fall.first] = True  # the landing it falls on from
-        if j < T:
-            boundary[j] = True
-            # the body lies where the fall left it: the rest goes on from there, not from a rest
-            # found before the fall (its shape has changed meanwhile)
-            stop = rest_run(Wc, j, -resume, down, which, sets, rejoin=True)
-            up[j:stop] = -down[j:stop]
-            height[j:stop] = np.einsum("tpi,ti->tp", Wc[j:stop], down[j:stop]).max(axis=1)
-        k = j + 1
-    supports = _support_table(sets, which)
-    for first, landed, pivot in pivots:
-        supports[first:landed] = -1
-        supports[first:landed, 0] = pivot
-    return SpatialRocking(up, height, boundary, falling, falls, supports)
+            j = self.record(fall)
+            self.boundary[fall.first] = True  # the landing it falls on from
+        return j, resume
 
+    def rest_from(self, j: int, resume: np.ndarray) -> None:
+        """The body lies at sample j where the fall left it, floor normal ``resume``: the rest goes
+        on from there, not from a rest found before the fall (its shape has changed meanwhile),
+        until it rejoins the one found before."""
+        from gaitc.dynamics.contact import rest_run
 
-def _record(fall: Fall, falls: list[Fall], falling: np.ndarray, boundary: np.ndarray,
-            pivots: list[tuple[int, int, int]]) -> int:
-    falls.append(fall)
-    falling[fall.first:fall.landed] = True
-    boundary[fall.first:fall.landed] = False
-    pivots.append((fall.first, fall.landed, fall.pivot))
-    return fall.landed
+        Wc, down = self.Wc, self.down
+        stop = rest_run(Wc, j, -resume, down, self.which, self.sets, rejoin=True)
+        self.up[j:stop] = -down[j:stop]
+        self.height[j:stop] = np.einsum("tpi,ti->tp", Wc[j:stop], down[j:stop]).max(axis=1)
 
 
 def _support_table(sets: list[np.ndarray], which: np.ndarray) -> np.ndarray:
@@ -569,60 +693,65 @@ def _pivot(W: np.ndarray, old: np.ndarray, up: np.ndarray) -> list[int]:
     return [] if inside else [int(old[hull[f]]) for f in feat]
 
 
-def _fall_spatial(frames: Frames, points, W: np.ndarray, old: np.ndarray, new: np.ndarray, up0: np.ndarray,
-                  up1: np.ndarray, k: int, M: float, g_n: float, inertia: np.ndarray, dt: float, up: np.ndarray,
-                  height: np.ndarray) -> Fall | None:
-    """Simulate the fall the spatial rest's jump between samples k-1 and k stands for; writes
-    ``up``/``height`` (samples k .. landed - 1).
-
-    The body pivots about the edge or corner of the old polygon that its CoG's foot has crossed
-    (where instead a point has pushed through the old floor plane, the foot still inside, about
-    the supports the old and new polygons share), the floor normal turning about that axis, until
-    another point reaches the floor: it has landed (``rock_spatial`` goes on from there).
-    """
-    from gaitc.dynamics.contact import carried_normal
-
-    T = frames.samples
-    cog = frames.cog
-    n_k = carried_normal(points, cog, np.array([k]), old, up0)[0]
-    axis0 = np.cross(n_k, up1)
-    if np.linalg.norm(axis0) < 1e-12:
-        return None
-    state = {"pivots": _pivot(W[k] - cog[k], old, n_k), "hint": axis0 / np.linalg.norm(axis0)}
-    if state["pivots"]:
+def _spatial_pivots(W: np.ndarray, cog: np.ndarray, old: np.ndarray, new: np.ndarray, n_k: np.ndarray,
+                    hint: np.ndarray) -> tuple[list[int], np.ndarray]:
+    """What a spatial body tips about at sample k (W (P, 3), cog (3,) there; n_k the old supports'
+    normal): the edge or corner of the old polygon its CoG's foot has crossed, with the axis's
+    sense (the CoG falling away from the polygon); where the foot is still inside (a point has
+    pushed through the old floor plane), the supports old and new share. ``hint``: the axis
+    turning the old normal to the new one, kept where the pivots do not set it."""
+    pivots = _pivot(W - cog, old, n_k)
+    if pivots:
         # the body tips over the edge or corner its CoG's foot has crossed, the CoG falling away
-        piv = state["pivots"]
-        r = cog[k] - W[k, piv[0]]
-        hint = np.cross(r - (r @ n_k) * n_k, n_k) if len(piv) == 1 else W[k, piv[-1]] - W[k, piv[0]]
-        hint -= (hint @ n_k) * n_k
-        if np.linalg.norm(hint) > 1e-12:
-            hint /= np.linalg.norm(hint)
+        r = cog - W[pivots[0]]
+        axis = np.cross(r - (r @ n_k) * n_k, n_k) if len(pivots) == 1 else W[pivots[-1]] - W[pivots[0]]
+        axis -= (axis @ n_k) * n_k
+        if np.linalg.norm(axis) > 1e-12:
+            axis /= np.linalg.norm(axis)
             # the edge's sense: the CoG (outside it) falls away from the polygon, V decreasing
-            state["hint"] = hint if float(np.cross(hint, n_k) @ r) <= 0 else -hint
-    else:  # the foot is still inside: a point has pushed through; pivot on what old and new share
-        shared = [int(p) for p in old if p in set(int(q) for q in new)]
-        if not shared:
-            centre = W[k, new].mean(axis=0)
-            shared = [int(old[np.argmin(np.linalg.norm(W[k, old] - centre, axis=1))])]
-        state["pivots"] = shared
+            hint = axis if float(np.cross(axis, n_k) @ r) <= 0 else -axis
+        return pivots, hint
+    shared = [int(p) for p in old if p in set(int(q) for q in new)]
+    if not shared:
+        centre = W[new].mean(axis=0)
+        shared = [int(old[np.argmin(np.linalg.norm(W[old] - centre, axis=1))])]
+    return shared, hint
 
-    cache: dict[str, Any] = {"rows": 0, "normals": np.zeros((0, 3))}
 
-    def reference(row: int) -> np.ndarray:
-        # the old supports' plane from sample k - 1 on, computed for a block of samples at a time
+class _SpatialPivoting:
+    """A spatial body pivoting on ``pivots`` (an edge or a corner) of its old supports ``old``
+    from sample k: the floor normal turning about the pivot axis, its geometry along the samples
+    and the pivot equation I phi'' = -dV/dphi."""
+
+    def __init__(self, frames: Frames, points, W: np.ndarray, old: np.ndarray, up0: np.ndarray, k: int,
+                 M: float, g_n: float, inertia: np.ndarray, pivots: list[int], hint: np.ndarray):
+        self.frames, self.points, self.W, self.old, self.up0, self.k = frames, points, W, old, up0, k
+        self.M, self.g_n, self.inertia = M, g_n, inertia
+        self.pivots, self.hint = pivots, hint
+        self._rows = 0
+        self._normals = np.zeros((0, 3))
+
+    def reference(self, row: int) -> np.ndarray:
+        """The old supports' plane (upward normal) at ``row``, carried from sample k - 1 on,
+        computed for a block of samples at a time."""
+        from gaitc.dynamics.contact import carried_normal
+
+        k = self.k
         i = row - (k - 1)
-        if i >= cache["rows"]:
-            n = min(T - (k - 1), max(32, 2 * (i + 1)))
-            cache["normals"] = carried_normal(points, cog, np.arange(k - 1, k - 1 + n), old, up0)
-            cache["rows"] = n
-        return cache["normals"][i]
+        if i >= self._rows:
+            n = min(self.frames.samples - (k - 1), max(32, 2 * (i + 1)))
+            self._normals = carried_normal(self.points, self.frames.cog, np.arange(k - 1, k - 1 + n), self.old,
+                                           self.up0)
+            self._rows = n
+        return self._normals[i]
 
-    def geometry(row: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    def geometry(self, row: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """(reference normal, axis, CoG - pivot, inertia about the axis) at ``row``."""
-        n_c = reference(row)
-        piv = state["pivots"]
+        frames, W = self.frames, self.W
+        n_c = self.reference(row)
+        piv = self.pivots
         P = W[row, piv[0]]
-        hint = state["hint"]
+        hint = self.hint
         if len(piv) >= 2:
             far = W[row, piv]
             i = int(np.argmax(np.linalg.norm(far - P, axis=1)))
@@ -636,16 +765,46 @@ def _fall_spatial(frames: Frames, points, W: np.ndarray, old: np.ndarray, new: n
         d = frames.com[row] - P
         lever = np.cross(u, d)
         Ru = np.einsum("kij,i->kj", frames.R[row], u)  # the axis in each link's frame
-        Ip = float(frames.masses @ (lever * lever).sum(axis=1) + (inertia * Ru * Ru).sum())
-        return n_c, u, cog[row] - P, Ip
+        Ip = float(frames.masses @ (lever * lever).sum(axis=1) + (self.inertia * Ru * Ru).sum())
+        return n_c, u, frames.cog[row] - P, Ip
 
-    def accel(n_c: np.ndarray, u: np.ndarray, r: np.ndarray, Ip: float, phi: float) -> float:
-        # I phi'' = -dV/dphi, V = M g (n(phi) . r): the floor normal turns about u by phi
+    def accel(self, n_c: np.ndarray, u: np.ndarray, r: np.ndarray, Ip: float, phi: float) -> float:
+        """phi'' with the floor normal turned about u by phi: I phi'' = -dV/dphi, V = M g (n(phi) . r)."""
         n = _rotate(n_c, u, phi)
-        return -M * g_n * float(np.cross(u, n) @ r) / Ip
+        return -self.M * self.g_n * float(np.cross(u, n) @ r) / Ip
 
-    c0, c1 = geometry(k - 1), geometry(k)
-    l0, l1 = accel(*c0, 0.0), accel(*c1, 0.0)
+    def between(self, a: tuple, b: tuple, s: float, ph: float) -> float:
+        """``accel`` with the geometry interpolated a share s of the way from sample a's to b's."""
+        nc = a[0] + s * (b[0] - a[0])
+        u = a[1] + s * (b[1] - a[1])
+        return self.accel(nc / np.linalg.norm(nc), u / max(np.linalg.norm(u), 1e-300), a[2] + s * (b[2] - a[2]),
+                          a[3] + s * (b[3] - a[3]), ph)
+
+
+def _fall_spatial(frames: Frames, points, W: np.ndarray, old: np.ndarray, new: np.ndarray, up0: np.ndarray,
+                  up1: np.ndarray, k: int, M: float, g_n: float, inertia: np.ndarray, dt: float, up: np.ndarray,
+                  height: np.ndarray) -> Fall | None:
+    """Simulate the fall the spatial rest's jump between samples k-1 and k stands for; writes
+    ``up``/``height`` (samples k .. landed - 1).
+
+    The body pivots about the edge or corner of the old polygon that its CoG's foot has crossed
+    (where instead a point has pushed through the old floor plane, the foot still inside, about
+    the supports the old and new polygons share; ``_spatial_pivots``), the floor normal turning
+    about that axis, until another point reaches the floor: it has landed (``rock_spatial`` goes
+    on from there).
+    """
+    from gaitc.dynamics.contact import carried_normal
+
+    T = frames.samples
+    cog = frames.cog
+    n_k = carried_normal(points, cog, np.array([k]), old, up0)[0]
+    axis0 = np.cross(n_k, up1)
+    if np.linalg.norm(axis0) < 1e-12:
+        return None
+    pivots, hint = _spatial_pivots(W[k], cog[k], old, new, n_k, axis0 / np.linalg.norm(axis0))
+    body = _SpatialPivoting(frames, points, W, old, up0, k, M, g_n, inertia, pivots, hint)
+    c0, c1 = body.geometry(k - 1), body.geometry(k)
+    l0, l1 = body.accel(*c0, 0.0), body.accel(*c1, 0.0)
     frac = float(np.clip(l0 / (l0 - l1), 0.0, 1.0)) if l0 * l1 < 0 else 0.0
     start = (k - 1 + frac) * dt
     ends: list[tuple[Any, Any]] = list(zip(c0, c1, strict=True))
@@ -656,41 +815,38 @@ def _fall_spatial(frames: Frames, points, W: np.ndarray, old: np.ndarray, new: n
     last = min(T, k + max(1, int(math.ceil(LONGEST_FALL / dt))))
     j = k
     while j < last:
-        cur = geometry(j)
+        cur = body.geometry(j)
         span = j * dt - t_prev
         n = max(1, int(math.ceil(span / SUBSTEP - 1e-6)))
-        h = span / n
-
-        def f(s: float, ph: float, a=prev, b=cur) -> float:  # the geometry interpolated across the sample
-            nc = a[0] + s * (b[0] - a[0])
-            u = a[1] + s * (b[1] - a[1])
-            return accel(nc / np.linalg.norm(nc), u / max(np.linalg.norm(u), 1e-300), a[2] + s * (b[2] - a[2]),
-                         a[3] + s * (b[3] - a[3]), ph)
-
-        for i in range(n):  # RK4 on (phi, omega)
-            s0, sm, s1 = i / n, (i + 0.5) / n, (i + 1) / n
-            k1v, k1x = f(s0, phi), omega
-            k2v, k2x = f(sm, phi + 0.5 * h * k1x), omega + 0.5 * h * k1v
-            k3v, k3x = f(sm, phi + 0.5 * h * k2x), omega + 0.5 * h * k2v
-            k4v, k4x = f(s1, phi + h * k3x), omega + h * k3v
-            phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
-            omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
+        phi, omega = _rk4(lambda s, ph, a=prev, b=cur: body.between(a, b, s, ph), phi, omega, n, span / n)
         if phi < 0:  # fell back onto the old supports
             end = cur[0]
             break
         nd = _rotate(cur[0], cur[1], phi)
         end = nd
-        piv = state["pivots"]
-        z = (W[j] - W[j, piv[0]]) @ nd
+        z = (W[j] - W[j, pivots[0]]) @ nd
         z[old] = np.inf  # they lift off: the body turns over an edge or corner of their polygon
-        z[piv] = np.inf
+        z[pivots] = np.inf
         if z.min() < -_LAND_TOL:  # another point reached the floor: landed (the rest takes over)
             touched = int(np.argmin(z))
             break
         up[j] = nd
-        height[j] = float((cog[j] - W[j, piv[0]]) @ nd)
+        height[j] = float((cog[j] - W[j, pivots[0]]) @ nd)
         prev, t_prev = cur, j * dt
         j += 1
     if j == k:
         return None
-    return Fall(start, k, j, state["pivots"][0], abs(phi), abs(omega), end, tuple(state["pivots"]), touched)
+    return Fall(start, k, j, pivots[0], abs(phi), abs(omega), end, tuple(pivots), touched)
+
+
+def _rk4(f, phi: float, omega: float, n: int, h: float) -> tuple[float, float]:
+    """n RK4 steps of h on phi'' = f(s, phi), s the share of the way through the n steps."""
+    for i in range(n):
+        s0, sm, s1 = i / n, (i + 0.5) / n, (i + 1) / n
+        k1v, k1x = f(s0, phi), omega
+        k2v, k2x = f(sm, phi + 0.5 * h * k1x), omega + 0.5 * h * k1v
+        k3v, k3x = f(sm, phi + 0.5 * h * k2x), omega + 0.5 * h * k2v
+        k4v, k4x = f(s1, phi + h * k3x), omega + h * k3v
+        phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
+        omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
+    return phi, omega
