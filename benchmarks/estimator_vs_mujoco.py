@@ -2,13 +2,18 @@
 
     python benchmarks/estimator_vs_mujoco.py [--all]
     python benchmarks/estimator_vs_mujoco.py --matrix [--quick] [--half tuning|held-out] [--cache DIR]
+                                             [--damping model|servo]
     python benchmarks/estimator_vs_mujoco.py --series "flapping #0"
+    python benchmarks/estimator_vs_mujoco.py --variants "flapping #0"
 
-``--series CASE``: one matrix case step by step around its largest sustained peak (``series``).
+``--series CASE``: one matrix case step by step around its largest sustained peak (``series``);
+``--variants CASE``: the case's MuJoCo side with its servo damping, contact softness and time step
+changed one at a time (``variants``).
 ``--matrix``: the fidelity matrix of issue 12 (``MATRIX``, below): bodies and gaits the estimator
 was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 20 ms sustained
 peak), with the goal figures per case, per half and per gait family. ``--cache DIR`` keeps
 MuJoCo's side of each case (it does not depend on the estimator): a rerun then takes seconds.
+``--damping servo`` runs MuJoCo with the servos' own damping (``DAMPINGS``) instead of gaitc.sim's.
 
 For each case: MuJoCo's sustained peak torque per joint (torque averaged over the same window
 the estimator uses, 20 ms or one sample), the estimator's (stick friction), and their ratio
@@ -113,6 +118,22 @@ DURATION, RAMP, RATE = 8.0, 1.0, 100.0
 WITHIN, LOW, HIGH = 0.25, 0.9, 1.35  # the goal: joints within 25 %, the largest joint 0.9-1.35x
 STRENGTHS = (1.0, 2.5, 6.0)  # stall torque factors tried in turn (a saturating servo clamps the peak)
 RATED = 0.1  # joints whose MuJoCo peak is under this share of the case's largest are not rated
+#: MuJoCo's servo damping in the matrix: ``model`` is gaitc.sim's default (critical damping of the
+#: lighter side of the straight body about each joint); ``servo`` is the servo's own torque-speed
+#: slope, stall torque / max speed (a DC motor's back-EMF damping at the output, the profile's
+#: max speed standing for the no-load speed: an upper bound where the motor is faster)
+DAMPINGS = ("model", "servo")
+
+
+def _settings(profile, damping: str = "model"):
+    """MuJoCo's settings for a matrix case: the step ``_timestep`` and the ``damping`` chosen."""
+    from gaitc.sim.mjcf import SimSettings
+
+    settings = SimSettings(timestep=_timestep(profile))
+    if damping == "servo":
+        servo = profile.joints[0].servo  # one servo for every joint of a matrix body
+        settings = dataclasses.replace(settings, kv=servo.stall_torque / servo.max_speed)
+    return settings
 
 
 @dataclasses.dataclass(frozen=True)
@@ -249,7 +270,7 @@ class Outcome:
         return self.share >= 0.9 and LOW <= self.largest <= HIGH
 
 
-def _simulated(case: Case, cache: Path | None) -> tuple[float, np.ndarray, int, float]:
+def _simulated(case: Case, cache: Path | None, damping: str = "model") -> tuple[float, np.ndarray, int, float]:
     """MuJoCo's side of a case: (servo strength used, sustained peaks (J,), saturated joints, CPU s).
     With ``cache`` (a directory) the result is kept under a key of the case, the model's settings
     and the mujoco version, so rerunning the matrix after an estimator change costs seconds."""
@@ -261,8 +282,10 @@ def _simulated(case: Case, cache: Path | None) -> tuple[float, np.ndarray, int, 
     from gaitc.sim.mjcf import SimSettings
     from gaitc.sim.run import simulate
 
-    key = hashlib.sha256(repr((case, STRENGTHS, DURATION, RAMP, RATE, SimSettings(), mujoco.__version__))
-                         .encode()).hexdigest()[:16]
+    what = (case, STRENGTHS, DURATION, RAMP, RATE, SimSettings(), mujoco.__version__)
+    if damping != "model":
+        what += (damping,)
+    key = hashlib.sha256(repr(what).encode()).hexdigest()[:16]
     path = None if cache is None else cache / f"{key}.json"
     if path is not None and path.exists():
         d = json.loads(path.read_text())
@@ -271,7 +294,7 @@ def _simulated(case: Case, cache: Path | None) -> tuple[float, np.ndarray, int, 
     for strength in STRENGTHS:  # stronger servos (and as much stiffer) until MuJoCo's never saturate
         profile = matrix_profile(case, strength)
         traj = matrix_trajectory(case, profile)
-        sim = simulate(traj, profile, SimSettings(timestep=_timestep(profile)), estimate=False)
+        sim = simulate(traj, profile, _settings(profile, damping), estimate=False)
         saturated = sum(j.saturated for j in sim.joints)
         if not saturated:
             break
@@ -283,8 +306,8 @@ def _simulated(case: Case, cache: Path | None) -> tuple[float, np.ndarray, int, 
     return out
 
 
-def run_case(case: Case, cache: Path | None = None) -> Outcome:
-    strength, simulated, saturated, seconds = _simulated(case, cache)
+def run_case(case: Case, cache: Path | None = None, damping: str = "model") -> Outcome:
+    strength, simulated, saturated, seconds = _simulated(case, cache, damping)
     profile = matrix_profile(case, strength)
     traj = matrix_trajectory(case, profile)
     est = estimate(traj, profile, Environment.from_meta(traj.meta))
@@ -306,19 +329,20 @@ def _summary(rows: list[Outcome]) -> str:
             f"worst joint {worst:.2f}x")
 
 
-def matrix(quick: bool, half: str | None, cache: Path | None = None) -> None:
+def matrix(quick: bool, half: str | None, cache: Path | None = None, damping: str = "model") -> None:
     cases = matrix_cases()
     if half:
         cases = [c for c in cases if c.half == half]
     if quick:  # the first case of each family in each half
         cases = [c for c in cases if c.number < 2]
     print(f"# estimator vs MuJoCo: {len(cases)} cases (ratio = estimate / MuJoCo, 20 ms sustained peaks; "
-          f"goal: >= 90 % of joints within 25 %, largest joint {LOW}-{HIGH}x)\n")
+          f"goal: >= 90 % of joints within 25 %, largest joint {LOW}-{HIGH}x)"
+          + ("" if damping == "model" else f"; MuJoCo's servo damping: {damping}") + "\n")
     print("| case | half | within 25 % | largest joint | worst joint | MuJoCo peak N m | stall N m | sat. | met |")
     print("|---|---|---|---|---|---|---|---|---|")
     done = []
     for case in cases:
-        o = run_case(case, cache)
+        o = run_case(case, cache, damping)
         done.append(o)
         print(f"| {case.label} | {case.half} | {int(round(o.share * o.rated.sum()))} of {int(o.rated.sum())} | "
               f"{o.largest:.2f} | {o.worst:.2f} | {o.simulated.max():.2f} | {o.stall:.1f} | {o.saturated} | "
@@ -344,7 +368,6 @@ def series(name: str, span: float = 0.06) -> None:
     estimator's). Where a landing's impulse goes and how the joint carries it shows here.
     """
     from gaitc.sim import run as sim_run
-    from gaitc.sim.mjcf import SimSettings
 
     family, _, number = name.rpartition(" #")
     case = next((c for c in matrix_cases() if c.family == family and str(c.number) == number), None)
@@ -353,19 +376,22 @@ def series(name: str, span: float = 0.06) -> None:
         return
     profile = matrix_profile(case)
     traj = matrix_trajectory(case, profile)
-    settings = SimSettings(timestep=_timestep(profile))
+    settings = _settings(profile)
     prep = sim_run.prepare(traj, profile, settings)
     model = sim_run._Model(profile, settings, prep.scene, prep.friction, prep.slope)
     model.set_state(prep.start)
     mj, m, d = model.mj, model.m, model.d
     steps = prep.ctrl.shape[0]
     torque = np.zeros((steps, model.J))
+    spring = np.zeros((steps, model.J))
     normal = np.zeros((steps, model.n))
     f6 = np.zeros(6)
+    qadr = np.array([m.jnt_qposadr[m.actuator_trnid[a, 0]] for a in range(m.nu)])
     for i in range(steps):
         d.ctrl[:] = prep.ctrl[i]
         mj.mj_step(m, d)
         torque[i] = d.actuator_force
+        spring[i] = prep.kp * (prep.reference[i] - d.qpos[qadr])
         for c in range(d.ncon):
             a, b = model.role[d.contact.geom1[c]], model.role[d.contact.geom2[c]]
             if min(a, b) < 0 <= max(a, b):
@@ -381,15 +407,64 @@ def series(name: str, span: float = 0.06) -> None:
     k = int(np.abs(smooth[:, j]).argmax())
     print(f"# {case.label}\n\njoint {j + 1}: MuJoCo's sustained peak {abs(smooth[k, j]):.3f} N m at "
           f"{prep.time[k]:.3f} s; the estimator's {est.peak_torque[j]:.3f} N m at {est.peak_time[j]:.3f} s\n")
-    print("| t s | MuJoCo raw | MuJoCo 20 ms | estimator | MuJoCo N per link (20 ms) | estimator N per link |")
-    print("|---|---|---|---|---|---|")
+    print(f"MuJoCo's servo: kp {prep.kp[j]:.4g} N m/rad, kv {prep.kv[j]:.4g} N m s/rad; its torque is the spring "
+          "kp (q_ref - q) plus the damping kv (qdot_ref - qdot)\n")
+    print("| t s | MuJoCo raw | spring | damping | MuJoCo 20 ms | estimator | MuJoCo N per link (20 ms) | "
+          "estimator N per link |")
+    print("|---|---|---|---|---|---|---|---|")
     for t in np.arange(prep.time[k] - span / 2, prep.time[k] + span / 2, 0.002):
         i, e = int(round(t / dt)), int(round(t * traj.rate))
         if not (0 <= i < steps and 0 <= e < traj.samples):
             continue
-        print(f"| {t:.3f} | {torque[i, j]:.3f} | {smooth[i, j]:.3f} | {est.sustained_torque[e, j]:.3f} | "
+        print(f"| {t:.3f} | {torque[i, j]:.3f} | {spring[i, j]:.3f} | {torque[i, j] - spring[i, j]:.3f} | "
+              f"{smooth[i, j]:.3f} | {est.sustained_torque[e, j]:.3f} | "
               + " ".join(f"{v:.1f}" for v in nsmooth[i]) + " | " + " ".join(f"{v:.1f}" for v in est.normal_force[e])
               + " |")
+
+
+#: --variants: MuJoCo settings changed one at a time (the estimator's side is unchanged)
+VARIANTS = {
+    "as in the matrix": {},
+    "servo damping kv 3x": {"kv": 3.0},
+    "servo damping kv 0.3x": {"kv": 0.3},
+    "servo damping stall torque / max speed": {"servo": True},
+    "contact time constant 2.5 ms (solref; 5 ms default)": {"solref": (0.0025, 1.0)},
+    "contact time constant 10 ms": {"solref": (0.01, 1.0)},
+    "time step / 2": {"step": 0.5},
+}
+
+
+def variants(name: str) -> None:
+    """``--variants "flapping #0"``: what MuJoCo's sustained peak depends on. The case is run with
+    each of ``VARIANTS`` (kv: one damping for every joint, that factor times the median of the
+    joints' default kv) and compared with the same estimate."""
+    from gaitc.sim.mjcf import SimSettings, joint_gains
+    from gaitc.sim.run import simulate
+
+    family, _, number = name.rpartition(" #")
+    case = next((c for c in matrix_cases() if c.family == family and str(c.number) == number), None)
+    if case is None:
+        print(f"no case {name!r}; cases are named like 'flapping #0' (families: {', '.join(FAMILIES)})")
+        return
+    profile = matrix_profile(case)
+    traj = matrix_trajectory(case, profile)
+    est = estimate(traj, profile, Environment.from_meta(traj.meta)).peak_torque
+    print(f"# {case.label}\n\n| MuJoCo variant | largest joint N m | estimate / MuJoCo, largest | "
+          "joints within 25 % | sat. |\n|---|---|---|---|---|")
+    for label, change in VARIANTS.items():
+        settings = SimSettings(timestep=_timestep(profile) * change.get("step", 1.0),
+                               solref=change.get("solref", SimSettings().solref))
+        if "servo" in change:
+            settings = dataclasses.replace(settings, kv=_settings(profile, "servo").kv)
+        if "kv" in change:
+            settings = dataclasses.replace(
+                settings, kv=float(np.median(joint_gains(profile, settings)[1])) * change["kv"])
+        sim = simulate(traj, profile, settings, estimate=False)
+        peak = np.array([j.peak_torque for j in sim.joints])
+        rated = peak >= RATED * peak.max()
+        within = np.abs(est[rated] / peak[rated] - 1) <= WITHIN
+        print(f"| {label} | {peak.max():.3f} | {est.max() / peak.max():.2f} | {int(within.sum())} of "
+              f"{int(rated.sum())} | {sum(j.saturated for j in sim.joints)} |", flush=True)
 
 
 def main() -> None:
@@ -399,13 +474,20 @@ def main() -> None:
         print("MuJoCo is not installed (pip install gaitc[sim]): nothing to compare against")
         return
     args = sys.argv[1:]
+    if "--variants" in args:
+        variants(args[args.index("--variants") + 1])
+        return
     if "--series" in args:
         series(args[args.index("--series") + 1])
         return
     if "--matrix" in args:
         half = args[args.index("--half") + 1] if "--half" in args else None
         cache = Path(args[args.index("--cache") + 1]) if "--cache" in args else None
-        matrix("--quick" in args, half, cache)
+        damping = args[args.index("--damping") + 1] if "--damping" in args else "model"
+        if damping not in DAMPINGS:
+            print(f"--damping {damping!r}: expected one of {', '.join(DAMPINGS)}")
+            return
+        matrix("--quick" in args, half, cache, damping)
         return
     for case in CASES + (MORE if "--all" in args else []):
         run(*case)
