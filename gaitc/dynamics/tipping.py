@@ -163,7 +163,7 @@ def _bridge_at(frames: PlanarBody, cog: np.ndarray, gamma: float, row: int, tan_
 
 
 def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inertia_yy: np.ndarray, dt: float,
-                  slope: float = 0.0, block: int = 16) -> Rocking:
+                  slope: float = 0.0, block: int = 16, elastic: float | None = None) -> Rocking:
     """The rest a planar body really follows: the quasi-static rest ``qs`` where it is the body's
     current support pair, the current pair carried on while it stays valid (a body resting in one
     equilibrium does not jump to another that happens to exist), a continuous hand-over where a
@@ -172,9 +172,10 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
     gravity: (2,) m/s^2 in the floor frame (X along the heading, Z up); inertia_yy: (N,) kg m^2
     each link's own moment of inertia about its pitch axis. Only the quasi-static rest's changes
     of support are examined (all at once), and only where the body's pair differs from it is the
-    body followed sample by sample.
+    body followed sample by sample. elastic: s, the body's elastic time; with it, a point struck
+    at a hand-over may rock the body over it (``_rock``); None: never.
     """
-    walk = _Settling(frames, qs, gravity, inertia_yy, dt, slope, block)
+    walk = _Settling(frames, qs, gravity, inertia_yy, dt, slope, block, elastic)
     T = frames.samples
     if T < 2:
         return walk.rocking()
@@ -196,8 +197,7 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
         # the body's pair fails at t: a new point touches (hand-over) or the CoG leaves (fall)
         foot = float(st.foot[0])
         if -_FOOT_TOL <= foot <= 1 + _FOOT_TOL:
-            cur = walk.hand_over(cur, t, st)
-            t += 1
+            cur, t = walk.hand_over(cur, t, st)
             continue
         cur, t = walk.tip(cur, t, foot)
     return walk.rocking()
@@ -208,9 +208,9 @@ class _Settling:
     quasi-static one) and the quasi-static rest's changes of support, examined all at once."""
 
     def __init__(self, frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inertia_yy: np.ndarray,
-                 dt: float, slope: float, block: int):
+                 dt: float, slope: float, block: int, elastic: float | None = None):
         T = frames.samples
-        self.frames, self.qs, self.dt, self.block = frames, qs, dt, block
+        self.frames, self.qs, self.dt, self.block, self.elastic = frames, qs, dt, block, elastic
         self.gravity, self.inertia_yy = gravity, inertia_yy
         self.gamma, self.height = qs.gamma.copy(), qs.height.copy()
         self.a, self.b = qs.a.copy(), qs.b.copy()
@@ -280,26 +280,44 @@ class _Settling:
                 break
         return stop
 
-    def hand_over(self, cur: tuple[int, int], t: int, st: _PairState) -> tuple[int, int]:
+    def hand_over(self, cur: tuple[int, int], t: int, st: _PairState) -> tuple[tuple[int, int], int]:
         """The CoG's foot is still over ``cur`` but a new point touches at t: the pair the body
-        goes on with (the quasi-static one if its floor is close, else the bridge under the foot)."""
+        goes on with (the quasi-static one if its floor is close, else the bridge under the foot)
+        and the next sample to examine -- after the rock over the new point where it strikes the
+        floor hard enough to lift the pair's other point (``_rock``)."""
         new = self.qpair(t) if abs(float(_wrap(self.gamma[t] - st.gamma[0]))) < 0.02 else \
             _bridge_at(self.frames, self.cog, float(st.gamma[0]), t, self.tan_slope)
         self.boundary[t] = True
         if new != self.qpair(t):
             self.write(np.array([t]), new, self.pair_state(new, np.array([t])))
-        return new
+        rock = None if self.elastic is None else _rock(self.frames, cur, new, t, self.M, self.inertia_yy,
+                                                       self.gravity, self.dt, self.elastic)
+        if rock is None:
+            return new, t + 1
+        pivot, omega, frac = rock
+        fall, landed_pair = _fall(self.frames, new, pivot, t, self.M, float(self.gravity[0]), float(self.gravity[1]),
+                                  self.inertia_yy, self.dt, self.gamma, self.height, self.tan_slope,
+                                  start=(omega, frac))
+        if fall.landed == fall.first:  # back down within the sample
+            return new, t + 1
+        return self.landed(new, pivot, fall, landed_pair)
 
     def tip(self, cur: tuple[int, int], t: int, foot: float) -> tuple[tuple[int, int], int]:
         """The CoG's foot has left ``cur`` at sample t (``foot`` < 0: behind it): the fall over its
         end and the landing. Returns the pair after it and the next sample to examine."""
-        T = self.frames.samples
         pivot = cur[0] if foot < 0 else cur[1]
         fall, landed_pair = _fall(self.frames, cur, pivot, t, self.M, float(self.gravity[0]), float(self.gravity[1]),
                                   self.inertia_yy, self.dt, self.gamma, self.height, self.tan_slope)
         if fall.landed == fall.first:  # it lands at once: no fall, the next rest at once
             self.boundary[t] = True
             return self.qpair(t), t + 1
+        return self.landed(cur, pivot, fall, landed_pair)
+
+    def landed(self, cur: tuple[int, int], pivot: int, fall: Fall,
+               landed_pair: tuple[int, int] | None) -> tuple[tuple[int, int], int]:
+        """Record a fall (or rock) from ``cur`` about ``pivot`` and its landing: the pair after it
+        and the next sample to examine."""
+        T = self.frames.samples
         self.falls.append(fall)
         self.falling[fall.first:fall.landed] = True
         self.a[fall.first:fall.landed], self.b[fall.first:fall.landed] = pivot, pivot
@@ -315,6 +333,60 @@ class _Settling:
                 cur = landed_pair
                 self.write(np.array([j]), cur, st)
         return cur, j + 1
+
+
+def _rock(frames: PlanarBody, old: tuple[int, int], new: tuple[int, int], t: int, M: float,
+          inertia_yy: np.ndarray, gravity: np.ndarray, dt: float, elastic: float) -> tuple[int, float, float] | None:
+    """A landing that rocks the body over the point it lands on: (that point, the body's rate of
+    turn about it rad/s, where in the sample t - 1 .. t it strikes), or None where the body comes
+    to rest on the new pair ``new``.
+
+    Between samples t - 1 and t the shape change brings a new point Q of ``new`` down onto the
+    floor while the body rests on ``old``. Struck at Q alone, the body keeps its angular momentum
+    about Q (the rocking block): Q stops, and the body turns about it by ``M (r_G - r_Q) x v_Q /
+    I_Q`` more. Where that lifts the pair's other point P (the floor would have to pull there to
+    hold it down) the body pivots on Q, gravity turning it back, until it lands again -- unless the
+    rock would be over within the body's ``elastic`` time (s): then the servos' yield takes the
+    strike up (the body bends, P stays down), as a hand-over does.
+    """
+    q = [p for p in new if p not in old]
+    if len(q) != 1:
+        return None
+    Q = q[0]
+    P = new[0] if new[1] == Q else new[1]
+    ia, ib = old
+    cx, cz = frames.cornerT_x, frames.cornerT_z
+    pos = []
+    for s in (max(t - 2, 0), t - 1, t):
+        g = math.atan2(cz[ib, s] - cz[ia, s], cx[ib, s] - cx[ia, s])
+        c, si = math.cos(g), math.sin(g)
+
+        def world(x: float, z: float, s=s, c=c, si=si) -> tuple[float, float]:
+            dx, dz = x - cx[ia, s], z - cz[ia, s]
+            return dx * c + dz * si, -dx * si + dz * c
+
+        pos.append((world(cx[Q, s], cz[Q, s]), world(cx[P, s], cz[P, s]),
+                    world(frames.gx[s], frames.gz[s])))
+    (qb, pb, _), (q0, p0, g0), (q1, _, _) = pos
+    if not (q0[1] >= -_LAND_TOL and q1[1] < -_LAND_TOL):
+        return None
+    # m/s in the frame of the old pair, over the sample before the strike
+    vqx, vqz, vpz = (q0[0] - qb[0]) / dt, (q0[1] - qb[1]) / dt, (p0[1] - pb[1]) / dt
+    rx, rz = g0[0] - q0[0], g0[1] - q0[1]
+    d = frames.frames.masses
+    lx = frames.cx[t - 1] - cx[Q, t - 1]
+    lz = frames.cz[t - 1] - cz[Q, t - 1]
+    IQ = float((lx * lx + lz * lz) @ d + inertia_yy.sum())
+    omega = M * (rz * vqx - rx * vqz) / IQ
+    xp = p0[0] - q0[0]
+    vp_after = vpz - vqz - omega * xp
+    if vp_after <= 0.0 or abs(xp) < 1e-9:
+        return None
+    omega0 = -vp_after / xp  # the turn relative to the pair's carried frame, which holds P down
+    restoring = abs(M * (rz * float(gravity[0]) - rx * float(gravity[1])) / IQ)  # gravity's, about Q
+    if 2.0 * abs(omega0) < restoring * elastic:  # back down within the elastic time
+        return None
+    return Q, omega0, q0[1] / (q0[1] - q1[1])
 
 
 def _take(st: _PairState, sel) -> _PairState:
@@ -356,10 +428,13 @@ class _Pivoting:
 
 def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float, g_along: float, g_up: float,
           inertia_yy: np.ndarray, dt: float, gamma: np.ndarray, height: np.ndarray,
-          tan_slope: float, block: int = 16) -> tuple[Fall, tuple[int, int] | None]:
+          tan_slope: float, block: int = 16,
+          start: tuple[float, float] | None = None) -> tuple[Fall, tuple[int, int] | None]:
     """Simulate the fall of a body whose support pair ``old`` fails at sample k because the CoG's
     foot passed over ``pivot``; write the falling poses into ``gamma``/``height`` (samples k ..
     landed - 1). Returns the fall and the pair it landed on (None: it had not landed).
+    start: (rad/s, fraction of the sample k - 1 .. k): a rock over ``pivot`` struck then, turning
+    at that rate (``_rock``), instead of a fall from rest at the balance point.
 
     The body pivots about a material corner; when another corner reaches the floor and the CoG
     is beyond it, the body rolls on over that one (a box tipping over its edge); when the CoG is
@@ -374,10 +449,16 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     last = min(T, k + max(1, int(math.ceil(LONGEST_FALL / dt))))
     # samples k - 1, k and the first block's at once
     g_, r_, I_ = body.geometry(np.arange(k - 1, min(last, k + block)), pivot)
-    start, prev = _balance_point(body, g_[:2], r_[:2], I_[:2], k, dt)
+    if start is None:
+        t_prev, prev = _balance_point(body, g_[:2], r_[:2], I_[:2], k, dt)
+        omega = 0.0
+    else:
+        omega, frac = start
+        t_prev = (k - 1 + frac) * dt
+        prev = (g_[0] + frac * (g_[1] - g_[0]), r_[0] + frac * (r_[1] - r_[0]), I_[0] + frac * (I_[1] - I_[0]))
     ahead: tuple[np.ndarray, np.ndarray, np.ndarray] | None = (g_[1:], r_[1:], I_[1:])
-    phi, omega = 0.0, 0.0
-    t_prev = start
+    phi = 0.0
+    began = t_prev
     landed_on = None
     j = k
     while j < last and landed_on is None:
@@ -404,7 +485,7 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
             j = int(rows[n])
             break
         j = int(rows[-1]) + 1
-    return Fall(start, k, j, pivot, abs(phi), abs(omega)), landed_on
+    return Fall(began, k, j, pivot, abs(phi), abs(omega)), landed_on
 
 
 def _balance_point(body: _Pivoting, g2: np.ndarray, r2: np.ndarray, I2: np.ndarray, k: int,
