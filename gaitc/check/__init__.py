@@ -100,7 +100,7 @@ def run_checks(
     progress: None or ``tick(done, total)``, called as the checks go: after each of the limits, the
              collisions and the line budget, and through the torques as the engine reports (MuJoCo)
     """
-    from gaitc.check.blocked import blocked_collisions
+    from gaitc.check.blocked import blocked_collisions, whole_frames
 
     _validate(traj, profile, friction_model, window, purpose, engine)
     env, env_source = resolve_environment(traj, env)
@@ -112,9 +112,11 @@ def run_checks(
                          motion.servo_angle.min(axis=0))
     del motion  # (T, J) arrays x 3: their per-joint peaks are all the summaries need
     # the link frames are made a block of samples at a time (gaitc.check.blocked): the memory of a
-    # long check is its trajectory and per-sample results, not its work
+    # long check is its trajectory and per-sample results, not its work; a short one (one block)
+    # makes them once for the collisions and the torques
+    frames = whole_frames(profile, traj)
     collisions, clearance = check_collisions(profile, None, None, traj.time,
-                                             result=blocked_collisions(profile, traj))
+                                             result=blocked_collisions(profile, traj, frames=frames))
     findings += collisions
     tick(2 * step, 4 * step)
     findings += check_budget(profile, traj.rate, purpose, target)
@@ -123,8 +125,9 @@ def run_checks(
     def engine_tick(done: int, total: int) -> None:
         tick(3 * step + (step * done) // max(total, 1), 4 * step)
 
-    torques, dynamic = check_dynamics(traj, profile, env, friction_model, window, None, engine=engine,
+    torques, dynamic = check_dynamics(traj, profile, env, friction_model, window, frames, engine=engine,
                                       progress=engine_tick)
+    del frames
     tick(4 * step, 4 * step)
     findings += dynamic
     required = (np.full(traj.samples, np.nan) if torques.required_friction is None
@@ -154,7 +157,7 @@ def run_checks(
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class _MotionPeaks:
     """Per joint (J,): peak |speed| rad/s, peak |acceleration| rad/s^2, highest and lowest servo angle rad."""
 

@@ -34,6 +34,7 @@ from gaitc.types import Profile, Trajectory
 
 if TYPE_CHECKING:
     from gaitc.dynamics.estimator import Outcome
+    from gaitc.dynamics.kinematics import Frames
 
 #: agreement at a seam: relative to the largest |value| of the compared samples
 SEAM_RTOL = 1e-6
@@ -63,15 +64,36 @@ def part(traj: Trajectory, lo: int, hi: int) -> Trajectory:
                       dict(traj.meta))
 
 
+def whole_frames(profile: Profile, traj: Trajectory) -> Frames | None:
+    """The whole run's link frames when both stages below take it as one block (a short check):
+    then they are computed once, for both; None for a longer run, whose blocks make their own."""
+    n = traj.samples
+    B, P = block_size(profile, traj.rate)
+    if not 0 < n <= min(_collision_block(profile), B + 2 * P):
+        return None
+    from gaitc.dynamics.kinematics import link_frames
+
+    return link_frames(profile, traj.angles)
+
+
 # ------------------------------------------------------------------------------------------ collision
 
 
-def blocked_collisions(profile: Profile, traj: Trajectory, block: int | None = None) -> PairResult:
-    """``collision.separations`` of the whole trajectory, computed a block of samples at a time."""
+def _collision_block(profile: Profile) -> int:
+    """Samples per block of the self-collision test."""
+    return max(1024, COLLISION_LINK_STEPS // max(len(profile.links), 1))
+
+
+def blocked_collisions(profile: Profile, traj: Trajectory, block: int | None = None,
+                       frames: Frames | None = None) -> PairResult:
+    """``collision.separations`` of the whole trajectory, computed a block of samples at a time;
+    ``frames``: the whole run's link frames (``whole_frames``), used when it is one block."""
     from gaitc.dynamics.kinematics import link_frames
 
     T = traj.samples
-    size = block or max(1024, COLLISION_LINK_STEPS // max(len(profile.links), 1))
+    size = block or _collision_block(profile)
+    if frames is not None and frames.samples == T <= size:
+        return separations(profile, frames.R, frames.p)
     planar = planar_run(profile, traj)
     merged: PairResult | None = None
     for lo in range(0, T, size):
