@@ -172,7 +172,7 @@ def value_sources(ctx: click.Context, spec: str, overrides: dict[str, object] | 
     ``settings.sources``)."""
     from click.core import ParameterSource
 
-    from gaitc.files.sequence_io import is_sequence_file
+    from gaitc.files.builtin import is_sequence_file
 
     sequence = is_sequence_file(spec)
     doc: Mapping = {}
@@ -270,7 +270,7 @@ class GaitOptions:
 
         ``--friction`` is the floor: for a gait its ``environment.friction``, for a compiled
         sequence the environment it records, changed for this run."""
-        from gaitc.files.sequence_io import is_sequence_file
+        from gaitc.files.builtin import is_sequence_file
 
         sequence = is_sequence_file(spec)
         values = self.overrides(friction=not sequence)
@@ -345,8 +345,8 @@ def load_input(
     ``--duration``); ``overrides`` those of ``parse_overrides``; ``window`` the ``--window`` to
     check against the gait's length.
     """
+    from gaitc.files.builtin import is_sequence_file
     from gaitc.files.reader import given
-    from gaitc.files.sequence_io import is_sequence_file
 
     if is_sequence_file(spec):
         if duration is not None:

@@ -20,8 +20,8 @@ def setup_for(gait: str, profile: str | None, gait_opts: GaitOptions, friction_m
     from gaitc.analysis.grid import canonical_key
     from gaitc.cli.common import plain
     from gaitc.errors import InputError
+    from gaitc.files.builtin import is_sequence_file
     from gaitc.files.profile import load_profile
-    from gaitc.files.sequence_io import is_sequence_file
     from gaitc.gait.plan import DEFAULT_PROFILE, load_gait
 
     if is_sequence_file(gait):

@@ -42,6 +42,11 @@ def exists(path: Path) -> bool:
     return True
 
 
+def is_sequence_file(spec: str) -> bool:
+    """Whether ``spec`` names a compiled sequence (.json, .csv: ``gaitc.files.sequence_io``), not a gait."""
+    return Path(spec).suffix.lower() in (".json", ".csv")
+
+
 def resolve(spec: str, kind: str) -> Path:
     """A path for ``spec``: an existing file, or the built-in of that name."""
     path = Path(spec)

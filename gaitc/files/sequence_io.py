@@ -84,10 +84,6 @@ class LoadedSequence:
     mismatch: str | None = None
 
 
-def is_sequence_file(spec: str) -> bool:
-    return Path(spec).suffix.lower() in (".json", ".csv")
-
-
 def load_sequence(path: str | Path, profile: Profile | None = None) -> Trajectory:
     """The trajectory stored in ``path``, for ``profile`` (None: the robot the file records)."""
     return open_sequence(path, profile).trajectory
