@@ -112,7 +112,7 @@ def box_separation(
     return np.maximum(face, _edges(C, absC, t, ha, hb))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class PairResult:
     """Separation of every tested link pair over the whole trajectory.
 

@@ -49,7 +49,7 @@ MIN_TIMESTEP = 0.00025
 NO_LOAD = 0.01
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class JointTorques:
     """One engine's joint torques of a trajectory (S samples of its own time base, J joints head first).
 

@@ -21,7 +21,7 @@ NEAR_RANGE = math.radians(10.0)  # rad: closer than this to a range end draws a 
 _REL_TOL = 1e-9
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Motion:
     """What the servos are asked to do.
 

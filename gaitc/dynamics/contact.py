@@ -46,7 +46,7 @@ _CARRY_TOL = 1e-6
 # =============================================================================== contact points
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Points:
     """Contact points at every instant, in some frame.
 
@@ -190,7 +190,7 @@ class PlanarBody:
         return out.min(axis=0) - (z0 * c - x0 * s)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class PlanarRest:
     """The rigid rest of a planar body: floor angle, CoG height and the two bridge supports.
 
@@ -328,7 +328,7 @@ def spatial_low_corners(frames: Frames, up: np.ndarray) -> tuple[np.ndarray, np.
     return out.reshape(T, 4 * N), owner, share
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class SpatialRest:
     """The rigid rest of a spatial body.
 

@@ -44,7 +44,7 @@ _CAPACITY = 0.98
 PATCH = 0.005
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class FrictionSolution:
     """Friction forces on the supports and the body's in-plane twist.
 
@@ -191,7 +191,7 @@ def _solve_line(w: np.ndarray, u: np.ndarray, need: np.ndarray, iterations: int,
     return np.where(empty, 0.0, V)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class LineFriction:
     """Friction of a body moving along a line (the plane of a planar body), supports first.
 

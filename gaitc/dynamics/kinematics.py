@@ -33,7 +33,7 @@ from gaitc.types import Profile
 AXIS_INDEX = {"pitch": 1, "yaw": 2}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Frames:
     """Poses of every link over time.
 

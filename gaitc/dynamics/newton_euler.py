@@ -65,7 +65,7 @@ def momentum_rate(R: np.ndarray, inertia: np.ndarray, omega: np.ndarray, alpha: 
     return mv(R, inertia * al + cross(wl, inertia * wl))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Sweep:
     """What each joint transmits.
 

@@ -48,7 +48,7 @@ from gaitc.dynamics.contact import FLOOR_SINK
 ELASTIC_LINKS = 64
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Chain:
     """The joints as the normal-force split sees them, in the rest frame (T samples, J joints).
 
@@ -66,7 +66,7 @@ class Chain:
     tau0: np.ndarray
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class LineChain:
     """The joints of a body bent in its vertical plane as ``split_planar`` sees them (J joints, T
     samples, joints first): on the line Y = 0, with pitch axes only, so no Y and no ax.
@@ -83,7 +83,7 @@ class LineChain:
     tau0: np.ndarray
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Split:
     """The normal forces found.
 
