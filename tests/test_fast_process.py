@@ -145,6 +145,7 @@ def test_check_imports_one_kind_one_target_and_neither_rich_nor_metadata():
     assert kinds <= {"gaitc.kinds.traveling_wave", "gaitc.kinds.serpenoid"}
     assert not {m for m in modules if m == "rich" or m.startswith(("rich.", "importlib.metadata"))}
     assert not modules & {"statistics", "secrets", "difflib", "json", "csv"}  # each ms to import, none needed here
+    assert "gaitc.files.sequence_io" not in modules  # a gait, not a compiled sequence
 
 
 def test_help_imports_no_command_and_no_numpy():
@@ -177,3 +178,27 @@ def test_plain_console_writes_what_rich_writes_off_a_terminal(capsys):
     render_report(report, PlainConsole())
     assert capsys.readouterr().out == buf.getvalue()
     json.loads(report.to_json())  # the report itself is untouched
+
+
+def test_a_short_check_makes_the_link_frames_once(monkeypatch):
+    """sim16-wave is one block for the collision test and for the estimator: its forward kinematics
+    is computed once for both (gaitc.check.blocked.whole_frames), with the same report as each
+    stage computing its own."""
+    from gaitc.check import run_checks
+    from gaitc.dynamics import estimator, kinematics
+    from gaitc.gait.compiler import compile_gait
+
+    traj, profile = compile_gait("sim16-wave")
+    calls = []
+    original = kinematics.link_frames
+
+    def counting(*args, **kwargs):
+        calls.append(args[1].shape)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(kinematics, "link_frames", counting)
+    monkeypatch.setattr(estimator, "link_frames", counting)
+    shared = run_checks(traj, profile)
+    assert calls == [traj.angles.shape]
+    monkeypatch.setattr("gaitc.check.blocked.whole_frames", lambda profile, traj: None)
+    assert run_checks(traj, profile) == shared and len(calls) == 3  # each stage its own: the same report
