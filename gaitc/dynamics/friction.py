@@ -42,6 +42,10 @@ CREEP = 1e-3
 _CAPACITY = 0.98
 #: m, radius of a support's contact patch: what lets a single point resist a yaw moment
 PATCH = 0.005
+#: where the supports cannot hold the body, its twist is held near this many times their speeds
+_BREAK = 100.0
+#: the last smoothing (eps = CREEP) gets this many times the iterations of each earlier one
+_LAST = 6
 
 
 @dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
@@ -247,50 +251,100 @@ def chapter_line(N: np.ndarray, u: np.ndarray, V: np.ndarray, need: np.ndarray, 
 
 
 def _objective(theta: np.ndarray, w: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray,
-               need: np.ndarray, eps: float) -> np.ndarray:
+               need: np.ndarray, eps: np.ndarray, cap: _Cap) -> np.ndarray:
     vx, vy = _velocity(theta, X, Y, u)
-    return (w * np.sqrt(vx * vx + vy * vy + eps**2)).sum(axis=1) + (need * theta).sum(axis=1)
+    r = np.sqrt((cap.metric * theta * theta).sum(axis=1))
+    over = np.maximum(r - cap.radius, 0.0)
+    return ((w * np.sqrt(vx * vx + vy * vy + (eps * eps)[:, None])).sum(axis=1) + (need * theta).sum(axis=1)
+            + 0.5 * cap.stiffness * over * over)
+
+
+@dataclass(frozen=True)
+class _Cap:
+    """The bound on the stick solve's twist (rows of the instants solved): |theta|_D beyond
+    ``radius`` costs stiffness / 2 (|theta|_D - radius)^2, D = diag(metric)."""
+
+    metric: np.ndarray  # (R, 3) 1, 1 and the supports' gyration radius^2 (m^2) about the origin
+    radius: np.ndarray  # (R,) m/s
+    stiffness: np.ndarray  # (R,) N s/m
+
+    def rows(self, keep: np.ndarray) -> _Cap:
+        return _Cap(self.metric[keep], self.radius[keep], self.stiffness[keep])
 
 
 def _solve_plane(w: np.ndarray, X: np.ndarray, Y: np.ndarray, u: np.ndarray, need: np.ndarray,
                  iterations: int) -> np.ndarray:
-    """(T, 3) twist minimising sum_i w_i sqrt(|v_i|^2 + eps^2) + need . theta (its optimum has
-    the friction forces sum to ``need``): damped Newton with backtracking, eps lowered to CREEP."""
+    """(T, 3) twist minimising sum_i w_i sqrt(|v_i|^2 + eps^2) + need . theta (its optimum has the
+    friction forces sum to ``need``): damped Newton with backtracking, eps lowered to CREEP.
+
+    Every instant is solved on its own (its eps schedule from its own supports' speeds, its own
+    convergence test), so the twist at an instant does not depend on which other instants share
+    the batch. Where the supports cannot give the force and moment asked of them together (one
+    support asked for a yaw moment; a moment beyond what the polygon holds), that objective falls
+    without bound: the body breaks away. There the twist is held at ``_BREAK`` times the supports'
+    own speeds (``_Cap``; every instant that grips has its optimum well inside): the supports slide
+    at mu N the way the body breaks away, and the rest is what the contact cannot balance."""
     T = w.shape[0]
-    W = np.maximum(w.sum(axis=1), 1e-300)
+    Wsum = w.sum(axis=1)
+    W = np.maximum(Wsum, 1e-300)
     theta = np.zeros((T, 3))
     theta[:, 0] = -(w * u[..., 0]).sum(axis=1) / W
     theta[:, 1] = -(w * u[..., 1]).sum(axis=1) / W
-    speed = float(np.abs(u[w > 0]).max()) if np.any(w > 0) else 0.0
-    schedule = [max(speed, 10 * CREEP), max(0.1 * speed, 3 * CREEP), CREEP]
+    loaded = w > 0
+    speed = np.where(loaded[..., None], np.abs(u), 0.0).max(axis=(1, 2), initial=0.0)
+    radius = _BREAK * np.maximum(speed, CREEP)
+    gyration = (w * (X * X + Y * Y)).sum(axis=1) / W + PATCH**2
+    cap_all = _Cap(np.stack([np.ones(T), np.ones(T), gyration], axis=1), radius, W / radius)
+    schedule = [np.maximum(speed, 10 * CREEP), np.maximum(0.1 * speed, 3 * CREEP), np.full(T, CREEP)]
     per = max(1, iterations // len(schedule))
-    for eps in schedule:
-        for _ in range(per):
-            vx, vy = _velocity(theta, X, Y, u)
-            s2 = vx * vx + vy * vy + eps**2
-            s = np.sqrt(s2)
-            a = w / s
+    tol = 1e-10 * (1.0 + Wsum)
+    for stage, eps_all in enumerate(schedule):
+        rows = np.flatnonzero(Wsum > 0)  # the instants not yet converged at this eps
+        for _ in range(per if stage < len(schedule) - 1 else _LAST * per):
+            if rows.size == 0:
+                break
+            th, wr, Xr, Yr, ur, nr = theta[rows], w[rows], X[rows], Y[rows], u[rows], need[rows]
+            eps, cap = eps_all[rows], cap_all.rows(rows)
+            vx, vy = _velocity(th, Xr, Yr, ur)
+            s2 = vx * vx + vy * vy + (eps * eps)[:, None]
+            a = wr / np.sqrt(s2)
             gx, gy = a * vx, a * vy
-            grad = np.stack([gx.sum(1), gy.sum(1), (gy * X - gx * Y).sum(1)], axis=1) + need
+            grad = np.stack([gx.sum(1), gy.sum(1), (gy * Xr - gx * Yr).sum(1)], axis=1) + nr
+            dth = cap.metric * th
+            r = np.sqrt((dth * th).sum(axis=1))
+            over = np.maximum(r - cap.radius, 0.0)
+            grad += (cap.stiffness * over / np.maximum(r, 1e-300))[:, None] * dth
+            going = np.abs(grad).max(axis=1) > tol[rows]
+            if not going.all():
+                rows, th, grad, eps, cap = rows[going], th[going], grad[going], eps[going], cap.rows(going)
+                wr, Xr, Yr, ur, nr = wr[going], Xr[going], Yr[going], ur[going], nr[going]
+                vx, vy, s2, a, dth, r, over = (x[going] for x in (vx, vy, s2, a, dth, r, over))
+                if rows.size == 0:
+                    break
             hxx, hyy, hxy = a - a * vx * vx / s2, a - a * vy * vy / s2, -a * vx * vy / s2
-            H = np.empty((T, 3, 3))
+            H = np.empty((rows.size, 3, 3))
             H[:, 0, 0], H[:, 1, 1] = hxx.sum(1), hyy.sum(1)
             H[:, 0, 1] = H[:, 1, 0] = hxy.sum(1)
-            H[:, 0, 2] = H[:, 2, 0] = (hxy * X - hxx * Y).sum(1)
-            H[:, 1, 2] = H[:, 2, 1] = (hyy * X - hxy * Y).sum(1)
-            H[:, 2, 2] = (hxx * Y * Y - 2 * hxy * X * Y + hyy * X * X).sum(1)
+            H[:, 0, 2] = H[:, 2, 0] = (hxy * Xr - hxx * Yr).sum(1)
+            H[:, 1, 2] = H[:, 2, 1] = (hyy * Xr - hxy * Yr).sum(1)
+            H[:, 2, 2] = (hxx * Yr * Yr - 2 * hxy * Xr * Yr + hyy * Xr * Xr).sum(1)
+            # the cap's curvature: k (R/r) q q^T / r^2 + k (1 - R/r) D beyond its radius
+            beyond = over > 0
+            if beyond.any():
+                k, rb, qb = cap.stiffness[beyond], r[beyond], dth[beyond]
+                lean = cap.radius[beyond] / rb
+                H[beyond] += (k * lean / (rb * rb))[:, None, None] * qb[:, :, None] * qb[:, None, :]
+                H[beyond] += (k * (1 - lean))[:, None, None] * (cap.metric[beyond][:, :, None] * np.eye(3))
             H += np.eye(3) * (1e-12 * (1 + np.abs(H).max(axis=(1, 2))))[:, None, None]
             step = -np.linalg.solve(H, grad[..., None])[..., 0]
-            if np.abs(grad).max() <= 1e-10 * (1.0 + W.max()):
-                break
-            f0 = _objective(theta, w, X, Y, u, need, eps)
-            t = np.ones(T)
+            f0 = _objective(th, wr, Xr, Yr, ur, nr, eps, cap)
+            t = np.ones(rows.size)
             for _ in range(8):
-                worse = _objective(theta + t[:, None] * step, w, X, Y, u, need, eps) > f0 + 1e-14 * np.abs(f0)
+                worse = _objective(th + t[:, None] * step, wr, Xr, Yr, ur, nr, eps, cap) > f0 + 1e-14 * np.abs(f0)
                 if not worse.any():
                     break
                 t = np.where(worse, 0.5 * t, t)
-            theta = theta + t[:, None] * step
+            theta[rows] = th + t[:, None] * step
     return theta
 
 
