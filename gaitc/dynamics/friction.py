@@ -259,7 +259,7 @@ def _objective(theta: np.ndarray, w: np.ndarray, X: np.ndarray, Y: np.ndarray, u
             + 0.5 * cap.stiffness * over * over)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _Cap:
     """The bound on the stick solve's twist (rows of the instants solved): |theta|_D beyond
     ``radius`` costs stiffness / 2 (|theta|_D - radius)^2, D = diag(metric)."""
