@@ -151,3 +151,34 @@ def test_stream_memory_does_not_grow(target) -> None:
     """Streaming 4x the samples takes no more memory (the text of one block at a time)."""
     small, large = _peak_streamed(20_000, target), _peak_streamed(80_000, target)
     assert large < 1.3 * small + 2**20
+
+
+@pytest.mark.parametrize("style", ["repr", "g12"])
+@pytest.mark.parametrize("scientific", [1, 40, 4000])
+def test_few_or_many_scientific_values(style: str, scientific: int) -> None:
+    """A block's few scientific values (Python writes them) and many (an exponent in every row)."""
+    rng = np.random.default_rng(scientific)
+    values = rng.uniform(-3, 3, 8000)
+    where = rng.choice(values.size, scientific, replace=False)
+    values[where] = rng.uniform(-9.9, 9.9, scientific) * 10.0 ** rng.integers(-300, 300, scientific)
+    assert rows_text(values[:, None], style, b",", b"\n", b"\n") == _reference(values, style)
+
+
+@pytest.mark.parametrize("style", ["repr", "g12"])
+@pytest.mark.parametrize("exponent", range(-6, 18))
+def test_integer_parts_of_every_width(style: str, exponent: int) -> None:
+    """Blocks whose widest value has 1..16 integer digits (the row's integer field follows it)."""
+    rng = np.random.default_rng(exponent + 10)
+    values = rng.uniform(-1, 1, 500) * 10.0 ** rng.integers(-6, exponent + 1, 500)
+    values = np.concatenate([values, np.round(values), [10.0 ** exponent, -(10.0 ** exponent)]])
+    assert rows_text(values[:, None], style, b",", b"\n", b"\n") == _reference(values, style)
+
+
+def test_decimal_exponent_estimate_is_exact_to_the_floor() -> None:
+    """floor(e * log10 2) as the formatter computes it, against integer arithmetic, for every
+    binary exponent of a double (the formatter's power of ten is that or one more)."""
+    e = np.arange(-1075, 1025)
+    estimate = np.floor(e * 0.30102999566398120).astype(int)
+    # floor(log10 2^e): 10^(L-1) < 2^m < 10^L for m > 0, with L the digits of 2^m
+    exact = [len(str(2**k)) - 1 if k >= 0 else -len(str(2**-k)) for k in e.tolist()]
+    assert estimate.tolist() == exact
