@@ -13,7 +13,10 @@ Passes: (A) the rest motion alone gives the loads, the normal forces and from th
 travel over the floor (stick: the supports grip; chapter: the body slides along its curve);
 (B) with the travel's accelerations added, the normal forces are solved again (warm-started) and
 the friction forces with them, so that gravity + inertia + contact forces balance at every step;
-the joint torques follow by cumulative sweeps from the head and from the tail.
+the joint torques follow by cumulative sweeps from the head and from the tail. Each path in code:
+the rest (``_planar_rest`` / ``_spatial_rest``), pass A (``_planar_pass_a`` / ``_spatial_pass_a``),
+the kinks' impulse windows (``_windows``), pass B (``_planar_pass_b`` / ``_spatial_pass_b``) and
+the links' floor forces and torques (``_planar_outcome`` / ``_spatial_outcome``).
 
 A body bent only in its vertical plane (every joint pitch, or the yaw joints held straight) is
 computed in that plane (2-D arrays, angles instead of rotation matrices): the chapter's case.
@@ -58,8 +61,8 @@ from gaitc.dynamics.newton_euler import (
     spikes,
     sweep,
 )
-from gaitc.dynamics.normals import Chain, LineChain, _pack, split_normals, split_planar
-from gaitc.dynamics.tipping import rock_spatial, settle_planar
+from gaitc.dynamics.normals import Chain, LineChain, Split, _pack, split_normals, split_planar
+from gaitc.dynamics.tipping import Rocking, SpatialRocking, rock_spatial, settle_planar
 from gaitc.errors import InputError, did_you_mean
 from gaitc.types import Profile, Trajectory
 
@@ -379,126 +382,254 @@ def _chain_partner(frames: Frames) -> np.ndarray | None:
 # ============================================================================ planar bodies
 
 
-def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot, pitch: np.ndarray) -> _Outcome:
-    """The estimate of a body bent in its vertical plane (the chapter's case), in 2-D arrays laid
-    out links (or points, joints, supports) first, time last: every operation runs along long rows.
-    pitch: (T, N) rad, the links' pitch in the body frame (``frames.pitch``)."""
+def _links_first(a: np.ndarray) -> np.ndarray:
+    """A (T, n) array as (n, T), contiguous: the planar path's layout."""
+    return np.ascontiguousarray(a.T)
+
+
+@dataclass(frozen=True)
+class _LineFrame:
+    """The rest frame of a planar body: origin at the CoG's foot, X along the floor, per sample."""
+
+    gx: np.ndarray  # (T,) m, the CoG in the body frame
+    gz: np.ndarray
+    c: np.ndarray  # (T,) cos and sin of the floor angle gamma
+    s: np.ndarray
+    h: np.ndarray  # (T,) m, the CoG's height
+
+    def to_rest(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n, T) body-frame coordinates to the rest frame (origin at the CoG's foot)."""
+        dx, dz = x - self.gx, z - self.gz
+        X = dx * self.c
+        X += dz * self.s
+        dz *= self.c
+        dz -= dx * self.s  # -dx s + dz c
+        dz += self.h
+        return X, dz
+
+
+@dataclass(frozen=True)
+class _PlanarRest:
+    """A planar body at rest on the floor (every tip a fall), in its rest frame, links (points,
+    joints) first and time last: what both passes read."""
+
+    body: PlanarBody
+    rock: Rocking
+    frame: _LineFrame
+    gX: float  # m/s^2, gravity along the rest frame's X and Z
+    gZ: float
+    com_x: np.ndarray  # (N, T) m, link centres
+    com_z: np.ndarray
+    jx: np.ndarray  # (J, T) m, joints
+    jz: np.ndarray
+    X: np.ndarray  # (P, T) m, the candidate contact points
+    Z: np.ndarray
+    ident: np.ndarray  # (P, T) their material identities
+    owner: np.ndarray  # (P,) their links
+    partner: np.ndarray | None  # (P,) a chain point's other link (None: boxes)
+    stiffness: np.ndarray  # (P,) N/m, the floor's springs
+    phi: np.ndarray  # (N, T) rad, world pitch of every link (the travel does not turn it)
+    events: list[tuple[int, int]]  # the velocity kinks at landings (``kinks``)
+    pitch_joint: np.ndarray  # (J,) bool
+    m: np.ndarray  # (N, 1) kg
+    Iy: np.ndarray  # (N, 1) kg m^2
+
+    @property
+    def gamma(self) -> np.ndarray:
+        return self.rock.gamma
+
+    @property
+    def h(self) -> np.ndarray:
+        return self.rock.height
+
+    @property
+    def rx(self) -> np.ndarray:
+        """(N, T) link centres relative to the CoG."""
+        return self.com_x
+
+    @cached_property
+    def rz(self) -> np.ndarray:
+        return self.com_z - self.h
+
+    @property
+    def ox(self) -> np.ndarray:
+        """(J, T) joints relative to the CoG."""
+        return self.jx
+
+    @cached_property
+    def oz(self) -> np.ndarray:
+        return self.jz - self.h
+
+
+def _planar_rest(env: Environment, robot: _Robot, pitch: np.ndarray) -> _PlanarRest:
+    """The rest a planar body follows on the floor (``settle_planar``: falls instead of jumps) and
+    its links, joints and candidate contact points in that rest's frame."""
     frames = robot.frames
     T, N = frames.samples, frames.links
-    dt = robot.dt
-    pitch_joint = frames.axes == 1
     gX, gZ = -env.g * math.sin(env.slope), -env.g * math.cos(env.slope)
     body = PlanarBody(frames)
     rest = rest_planar(body, env.slope)
-    rock = settle_planar(body, rest, np.array([gX, gZ]), robot.inertia[:, 1], dt, env.slope)
-    gamma, h = rock.gamma, rock.height
-    c, s = np.cos(gamma), np.sin(gamma)
-    gx, gz = body.gx, body.gz
-
-    def to_rest(x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(n, T) body-frame coordinates to the rest frame (origin at the CoG's foot)."""
-        dx, dz = x - gx, z - gz
-        X = dx * c
-        X += dz * s
-        dz *= c
-        dz -= dx * s  # -dx s + dz c
-        dz += h
-        return X, dz
-
-    def first(a: np.ndarray) -> np.ndarray:
-        return np.ascontiguousarray(a.T)
-
-    com_x, com_z = to_rest(body.cxT, body.czT)  # (N, T)
-    jx, jz = to_rest(first(body.px[:, 1:-1]), first(body.pz[:, 1:-1]))  # (J, T)
+    rock = settle_planar(body, rest, np.array([gX, gZ]), robot.inertia[:, 1], robot.dt, env.slope)
+    gamma = rock.gamma
+    frame = _LineFrame(body.gx, body.gz, np.cos(gamma), np.sin(gamma), rock.height)
+    com_x, com_z = frame.to_rest(body.cxT, body.czT)  # (N, T)
+    jx, jz = frame.to_rest(_links_first(body.px[:, 1:-1]), _links_first(body.pz[:, 1:-1]))  # (J, T)
     x, z, ident = body.low_corners(gamma)
     if ident is None:
         ident = np.broadcast_to(np.arange(N + 1)[:, None], (N + 1, T))
-    X, Z = to_rest(x, z)  # (P, T)
-    owner, partner = body.owner, _chain_partner(frames)
-    stiffness = robot.k0 * body.share
-    phi = first(pitch) + gamma  # (N, T) world pitch of every link (the travel does not turn it)
+    X, Z = frame.to_rest(x, z)  # (P, T)
+    return _PlanarRest(body, rock, frame, gX, gZ, com_x, com_z, jx, jz, X, Z, ident, body.owner,
+                       _chain_partner(frames), robot.k0 * body.share, _links_first(pitch) + gamma,
+                       kinks(rock.boundary, robot.spread), frames.axes == 1, frames.masses[:, None],
+                       robot.inertia[:, 1, None])
 
-    events = kinks(rock.boundary, robot.spread)
-    raw = _second_difference(np.concatenate([com_x, com_z, phi]), dt)  # (3N, T): a_x, a_z, alpha
-    rx, rz = com_x, com_z - h  # link centres relative to the CoG
-    ox, oz = jx, jz - h
-    m = frames.masses[:, None]
-    Iy = robot.inertia[:, 1, None]
-    ay = pitch_joint.astype(float)
 
-    def loads(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray):
-        fx, fz = a_x - gX, a_z - gZ
-        fx *= m
-        fz *= m
-        mom = rz * fx
-        mom -= rx * fz
-        mom += Iy * alpha
-        return fx, fz, mom, fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0)
+@dataclass(frozen=True)
+class _PlanarLoads:
+    """What a planar motion asks of each link's neighbours and the floor (N, T), and in total (T,)."""
 
-    def normals(a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray, before=None, cols=None):
-        fx, fz, mom, Fx, Fz, dL = loads(a_x, a_z, alpha)
-        tau0 = planar_sweep(fx, fz, mom, ox, oz, pitch_joint)
-        if cols is not None:  # some instants only
-            chain = LineChain(jx[:, cols], ay, robot.compliance, tau0[:, cols])
-            return split_planar(X[:, cols], Z[:, cols], owner, stiffness, Fz[cols], (-h * Fx - dL)[cols], chain,
-                                N, robot.reach, None if before is None else before.active[:, cols])
-        chain = LineChain(jx, ay, robot.compliance, tau0)
-        split = split_planar(X, Z, owner, stiffness, Fz, -h * Fx - dL, chain, N, robot.reach,
-                             None if before is None else before.active, like=before)
-        return split, (fx, fz, mom, Fx, Fz, dL)
+    fx: np.ndarray  # N, m (a - g) of each link
+    fz: np.ndarray
+    mom: np.ndarray  # N m, its moment about the CoG (y component)
+    Fx: np.ndarray  # (T,) the sums: what the floor must give
+    Fz: np.ndarray
+    dL: np.ndarray
 
-    def friction(split, Fx: np.ndarray, V: np.ndarray | None) -> tuple[_LineSupports, fr.LineFriction]:
-        """stick: V a start for the travel speed; chapter: the speed along the curve."""
-        sup = _line_supports(split.normal, X)
-        u = _line_point_velocity(body, ident, sup, gamma, dt, (c, s))
-        if model == "stick":
-            return sup, fr.stick_line(sup.normal, u, Fx, env.friction, guess=V)
-        assert V is not None, "the chapter model needs the speed along the curve"
-        return sup, fr.chapter_line(sup.normal, u, V, Fx, env.friction)
 
-    # pass A: the smooth part of the rest motion, its normal forces and the travel they allow
-    smooth_t, excess = spikes(raw.T, events)
+def _planar_loads(rest: _PlanarRest, a_x: np.ndarray, a_z: np.ndarray, alpha: np.ndarray) -> _PlanarLoads:
+    """The loads of the links' accelerations ``a_x``, ``a_z``, ``alpha`` (N, T) against gravity."""
+    fx, fz = a_x - rest.gX, a_z - rest.gZ
+    fx *= rest.m
+    fz *= rest.m
+    mom = rest.rz * fx
+    mom -= rest.rx * fz
+    mom += rest.Iy * alpha
+    return _PlanarLoads(fx, fz, mom, fx.sum(axis=0), fz.sum(axis=0), mom.sum(axis=0))
+
+
+def _planar_split(rest: _PlanarRest, robot: _Robot, loads: _PlanarLoads, before: Split | None = None) -> Split:
+    """The normal forces (P, T) that carry ``loads``: the floor's springs and the servos' yield
+    (``split_planar``), warm-started from the split ``before`` of the same poses when given."""
+    tau0 = planar_sweep(loads.fx, loads.fz, loads.mom, rest.ox, rest.oz, rest.pitch_joint)
+    chain = LineChain(rest.jx, rest.pitch_joint.astype(float), robot.compliance, tau0)
+    return split_planar(rest.X, rest.Z, rest.owner, rest.stiffness, loads.Fz, -rest.h * loads.Fx - loads.dL, chain,
+                        robot.frames.links, robot.reach, None if before is None else before.active, like=before)
+
+
+def _planar_split_at(rest: _PlanarRest, robot: _Robot, loads: _PlanarLoads, before: Split,
+                     cols: np.ndarray) -> Split:
+    """``_planar_split`` at the instants ``cols`` only, started from ``before``'s loaded sets."""
+    tau0 = planar_sweep(loads.fx, loads.fz, loads.mom, rest.ox, rest.oz, rest.pitch_joint)
+    chain = LineChain(rest.jx[:, cols], rest.pitch_joint.astype(float), robot.compliance, tau0[:, cols])
+    return split_planar(rest.X[:, cols], rest.Z[:, cols], rest.owner, rest.stiffness, loads.Fz[cols],
+                        (-rest.h * loads.Fx - loads.dL)[cols], chain, robot.frames.links, robot.reach,
+                        before.active[:, cols])
+
+
+def _planar_friction(rest: _PlanarRest, robot: _Robot, model: str, mu: float, split: Split, Fx: np.ndarray,
+                     V: np.ndarray | None) -> tuple[_LineSupports, fr.LineFriction]:
+    """The supports of ``split`` and the friction they give against the floor force ``Fx`` (T,)
+    (stick: V a start for the travel speed; chapter: the speed along the curve)."""
+    sup = _line_supports(split.normal, rest.X)
+    u = _line_point_velocity(rest.body, rest.ident, sup, rest.gamma, robot.dt, (rest.frame.c, rest.frame.s))
+    if model == "stick":
+        return sup, fr.stick_line(sup.normal, u, Fx, mu, guess=V)
+    assert V is not None, "the chapter model needs the speed along the curve"
+    return sup, fr.chapter_line(sup.normal, u, V, Fx, mu)
+
+
+@dataclass(frozen=True)
+class _PlanarPassA:
+    """Pass A's results: the rest motion without its kinks' spikes, its normal forces, the travel."""
+
+    smooth_t: np.ndarray  # (T, 3N) a_x, a_z, alpha of every link, the kinks' spikes removed
+    excess: np.ndarray  # (E, 3N) each kink's impulse rate (``spikes``)
+    split: Split
+    start: np.ndarray | None  # (T,) where pass B's friction solve starts (stick: the travel speed)
+    travel: np.ndarray  # (T,) m, the body's travel along the floor's X
+
+
+def _planar_pass_a(rest: _PlanarRest, robot: _Robot, env: Environment, model: str) -> _PlanarPassA:
+    """Pass A: the smooth part of the rest motion, its normal forces and the travel they allow."""
+    N, dt = robot.frames.links, robot.dt
+    raw = _second_difference(np.concatenate([rest.com_x, rest.com_z, rest.phi]), dt)  # (3N, T): a_x, a_z, alpha
+    smooth_t, excess = spikes(raw.T, rest.events)
     smooth = smooth_t.T
-    split, (_, _, _, Fx, Fz, _) = normals(smooth[:N], smooth[N:2 * N], smooth[2 * N:])
-    along = _planar_along_curve(frames, phi, com_x, com_z, dt) if model == "chapter" else None
-    _, sol = friction(split, Fx, along)
+    loads = _planar_loads(rest, smooth[:N], smooth[N:2 * N], smooth[2 * N:])
+    split = _planar_split(rest, robot, loads)
+    along = _planar_along_curve(robot.frames, rest.phi, rest.com_x, rest.com_z, dt) if model == "chapter" else None
+    _, sol = _planar_friction(rest, robot, model, env.friction, split, loads.Fx, along)
     V = sol.V
     start = V if model == "stick" else along  # pass B's travel starts from pass A's
     if model == "stick":  # the friction the supports can give bounds how fast the body's speed changes
-        V = grip_limited(V[:, None], env.friction * np.maximum(Fz, 0.0) / robot.mass, dt)[:, 0]
-    travel = _cumtrapz(V, dt)
-    # the kinks' impulses: on the new supports, at once (an impact) or over a hand-over
+        V = grip_limited(V[:, None], env.friction * np.maximum(loads.Fz, 0.0) / robot.mass, dt)[:, 0]
+    return _PlanarPassA(smooth_t, excess, split, start, _cumtrapz(V, dt))
+
+
+@dataclass(frozen=True)
+class _PlanarImpulses:
+    """The kinks' impulses placed: their windows, and the motion (3N + 1, T: a_x, a_z, alpha per
+    link, the travel's a_x) with all of them (``full``) or only their calm shares (``calm``)."""
+
+    windows: list[list[Window]]
+    full: np.ndarray
+    calm: np.ndarray
+
+
+def _planar_impulses(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA) -> _PlanarImpulses:
+    """Where each kink's impulse goes -- on the new supports, at once (an impact) or over a
+    hand-over -- and the motion with it delivered, the travel's own kinks included."""
+    rock = rest.rock
     assert rock.a is not None and rock.b is not None, "settle_planar follows a support pair"
     pairs = np.stack([rock.a, rock.b], axis=1)
-    released = _releases(events, excess, X, Z, robot.reach, rx, rz, h, m[:, 0], robot.inertia[:, 1])
-    windows = _windows(events, pairs, ident, split.normal, robot, points_first=True,
-                       corners=4 if body.boxed else 0, owner=owner, released=released)
+    released = _releases(rest.events, a.excess, rest.X, rest.Z, robot.reach, rest.rx, rest.rz, rest.h,
+                         rest.m[:, 0], robot.inertia[:, 1])
+    windows = _windows(rest.events, pairs, rest.ident, a.split.normal, robot, points_first=True,
+                       corners=4 if rest.body.boxed else 0, owner=rest.owner, released=released)
     # the travel's own kinks in the last column: it moves every link alike (no share in a
     # cantilever's windows)
     zero = np.zeros(1)
     per_column = [[w if w.weight is None else dataclasses.replace(w, weight=np.concatenate(
                        (w.weight, w.weight, w.weight, zero))) for w in parts] for parts in windows]
-    travel_t, travel_excess = spikes(second_derivative(travel[:, None], dt), events)
-    both_t = np.concatenate([smooth_t, travel_t], axis=1)
-    both_excess = np.concatenate([excess, travel_excess], axis=1)
+    travel_t, travel_excess = spikes(second_derivative(a.travel[:, None], robot.dt), rest.events)
+    both_t = np.concatenate([a.smooth_t, travel_t], axis=1)
+    both_excess = np.concatenate([a.excess, travel_excess], axis=1)
     full = deliver(both_t, both_excess, per_column).T
-    ax = full[:N] + full[3 * N]
-    az, alpha = full[N:2 * N], full[2 * N:3 * N]
-    # pass B, warm-started: the elastic split takes the sustained load and the hand-overs (slow
-    # enough for the body to follow); an impact's impulse is taken where the body rests (``_struck``)
     calm = deliver(both_t, both_excess, [[w for w in parts if w.start < k2] for parts, (_, k2)
-                                         in zip(per_column, events, strict=True)]).T
-    split, (_, _, _, Fx_c, Fz_c, dL_c) = normals(calm[:N] + calm[3 * N], calm[N:2 * N], calm[2 * N:3 * N], split)
-    fx, fz, mom, Fx, Fz, dL = loads(ax, az, alpha)
-    struck, bad = _struck(split.normal.T, X.T, None, Fz - Fz_c, (-h * (Fx - Fx_c) - (dL - dL_c))[:, None],
-                          _landed(split.normal.T, events, windows, robot.handover))
+                                         in zip(per_column, rest.events, strict=True)]).T
+    return _PlanarImpulses(windows, full, calm)
+
+
+def _planar_motion_loads(rest: _PlanarRest, motion: np.ndarray) -> _PlanarLoads:
+    """The loads of a motion (3N + 1, T) laid out as ``_PlanarImpulses``' (the travel moves every link)."""
+    N = rest.m.shape[0]
+    return _planar_loads(rest, motion[:N] + motion[3 * N], motion[N:2 * N], motion[2 * N:3 * N])
+
+
+def _planar_pass_b(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA,
+                   imp: _PlanarImpulses) -> tuple[Split, _PlanarLoads]:
+    """Pass B, warm-started: the elastic split takes the sustained load and the hand-overs (slow
+    enough for the body to follow); an impact's impulse is taken where the body rests (``_struck``)."""
+    loads_c = _planar_motion_loads(rest, imp.calm)
+    split = _planar_split(rest, robot, loads_c, a.split)
+    loads = _planar_motion_loads(rest, imp.full)
+    h = rest.h
+    struck, bad = _struck(split.normal.T, rest.X.T, None, loads.Fz - loads_c.Fz,
+                          (-h * (loads.Fx - loads_c.Fx) - (loads.dL - loads_c.dL))[:, None],
+                          _landed(split.normal.T, rest.events, imp.windows, robot.handover))
     struck = np.ascontiguousarray(struck.T)
     if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
-        struck[:, bad] = normals(ax, az, alpha, split, cols=bad).normal
-    split = dataclasses.replace(split, normal=struck)
-    sup, sol = friction(split, Fx, start)
+        struck[:, bad] = _planar_split_at(rest, robot, loads, split, bad).normal
+    return dataclasses.replace(split, normal=struck), loads
 
-    # the floor's forces on the links (rest frame = floor frame here), moments about the CoG
+
+def _planar_outcome(rest: _PlanarRest, robot: _Robot, model: str, split: Split, loads: _PlanarLoads,
+                    sup: _LineSupports, sol: fr.LineFriction, travel: np.ndarray,
+                    windows: list[list[Window]]) -> _Outcome:
+    """The floor's forces on the links (rest frame = floor frame here, moments about the CoG), the
+    chapter model's pull at the head, what the contact could not balance, and the joint torques."""
+    T, N = robot.frames.samples, robot.frames.links
+    h, X, owner, partner = rest.h, rest.X, rest.owner, rest.partner
     Fpt = np.zeros_like(X)
     k, t = np.nonzero(sup.valid)
     Fpt[sup.index[k, t], t] = sol.force[k, t]
@@ -507,24 +638,35 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot, pitch
     ext_z = _line_to_links(Npt, owner, partner, N)
     ext_m = _line_to_links(-h * Fpt - X * Npt, owner, partner, N)
     pull = np.zeros((T, 3))
-    head_x, head_z = to_rest(body.px[:, 0], body.pz[:, 0])
+    head_x, head_z = rest.frame.to_rest(rest.body.px[:, 0], rest.body.pz[:, 0])
     if model == "chapter":
-        px = Fx - ext_x.sum(axis=0)
-        couple = dL - ext_m.sum(axis=0) - ((head_z - h) * px)
+        px = loads.Fx - ext_x.sum(axis=0)
+        couple = loads.dL - ext_m.sum(axis=0) - ((head_z - h) * px)
         ext_x[0] += px
         ext_m[0] += (head_z - h) * px + couple
         pull[:, 0] = px
     res = np.zeros((T, 6))
-    res[:, 0] = Fx - ext_x.sum(axis=0)
-    res[:, 2] = Fz - ext_z.sum(axis=0)
-    res[:, 4] = dL - ext_m.sum(axis=0)
-    fxe, fze = fx - ext_x, fz - ext_z
-    mome = mom - ext_m
-    head, tail = planar_sweep(fxe, fze, mome, ox, oz, pitch_joint, "both")
-
+    res[:, 0] = loads.Fx - ext_x.sum(axis=0)
+    res[:, 2] = loads.Fz - ext_z.sum(axis=0)
+    res[:, 4] = loads.dL - ext_m.sum(axis=0)
+    fxe, fze = loads.fx - ext_x, loads.fz - ext_z
+    mome = loads.mom - ext_m
+    head, tail = planar_sweep(fxe, fze, mome, rest.ox, rest.oz, rest.pitch_joint, "both")
     # the CoG in the floor frame: over the rest frame's origin, moved along X by the travel
     cog_world = np.zeros((T, 3))
     cog_world[:, 0], cog_world[:, 2] = travel, h
+    deferred = _planar_deferred(rest, robot, travel, head_x, head_z, ext_x, ext_z, ext_m)
+    return _Outcome(_links_first(0.5 * (head + tail)), _links_first(tail), cog_world, sol.required, sol.slip, pull,
+                    res, _links_first(ext_z), deferred, _transients(T, rest.events, windows))
+
+
+def _planar_deferred(rest: _PlanarRest, robot: _Robot, travel: np.ndarray, head_x: np.ndarray, head_z: np.ndarray,
+                     ext_x: np.ndarray, ext_z: np.ndarray,
+                     ext_m: np.ndarray) -> Callable[[], tuple[np.ndarray, np.ndarray, Frames]]:
+    """What builds the floor-frame link forces, moments and poses when first read (``check`` needs none)."""
+    frames = robot.frames
+    T, N = frames.samples, frames.links
+    h, phi = rest.h, rest.phi
 
     def deferred() -> tuple[np.ndarray, np.ndarray, Frames]:
         # world poses (floor frame): the rest pose moved along X by the travel
@@ -537,8 +679,19 @@ def _planar(traj: Trajectory, env: Environment, model: str, robot: _Robot, pitch
         link_moment[..., 1] = (ext_m + h * ext_x - travel * ext_z).T
         return link_force, link_moment, world
 
-    return _Outcome(first(0.5 * (head + tail)), first(tail), cog_world, sol.required, sol.slip, pull, res, first(ext_z),
-                    deferred, _transients(T, events, windows))
+    return deferred
+
+
+def _planar(env: Environment, model: str, robot: _Robot, pitch: np.ndarray) -> _Outcome:
+    """The estimate of a body bent in its vertical plane (the chapter's case), in 2-D arrays laid
+    out links (or points, joints, supports) first, time last: every operation runs along long rows.
+    pitch: (T, N) rad, the links' pitch in the body frame (``frames.pitch``)."""
+    rest = _planar_rest(env, robot, pitch)
+    a = _planar_pass_a(rest, robot, env, model)
+    imp = _planar_impulses(rest, robot, a)
+    split, loads = _planar_pass_b(rest, robot, a, imp)
+    sup, sol = _planar_friction(rest, robot, model, env.friction, split, loads.Fx, a.start)
+    return _planar_outcome(rest, robot, model, split, loads, sup, sol, a.travel, imp.windows)
 
 
 def _second_difference(x: np.ndarray, dt: float) -> np.ndarray:
@@ -636,6 +789,66 @@ def _releases(events: list[tuple[int, int]], excess: np.ndarray, X: np.ndarray, 
     return out
 
 
+@dataclass(frozen=True)
+class _Struck:
+    """A cantilever a landing strikes at its root (``_cantilevers``), awaiting its rebound windows."""
+
+    parts: list[Window]  # its event's windows (the rebound's are appended)
+    sample: int  # the kink's last sample
+    handed: float  # the share of the impulse handed over (not an impact)
+    links: np.ndarray  # (N,) 1.0 on the cantilever's links
+    root: int  # its root joint
+
+
+def _loaded_spans(events: list[tuple[int, int]], owner: np.ndarray, normal: np.ndarray) -> list[tuple[int, int, bool]]:
+    """Per event: the first and last loaded link after it, and whether any is loaded (``normal``
+    (P, T); the candidate points' ``owner`` ascending), all events at once."""
+    P = owner.shape[0]
+    on = normal[:, [k2 for _, k2 in events]] > 0  # (P, E)
+    return list(zip(owner[on.argmax(axis=0)].tolist(), owner[P - 1 - on[::-1].argmax(axis=0)].tolist(),
+                    np.asarray(on.any(axis=0)).tolist(), strict=True))
+
+
+def _handover_start(new: set[int], rocked: set[int], corners: int, boxed: bool, ident: np.ndarray,
+                    held: np.ndarray, lo: int, k1: int) -> int | None:
+    """The first sample from which the points landed on, ``new``, had been taking load without a
+    break up to the kink at ``k1`` (looked for from ``lo``), or None: none of them had (an impact).
+
+    ident, held: (P, T) the candidate points' identities and whether each carries load; rocked: the
+    links that already supported the body (their other corner is struck, never handed over)."""
+    start: int | None = None
+    for p in new:
+        if corners and p // corners in rocked:
+            continue  # the other corner of a supporting link: struck, not handed over
+        # the points p can be: its link's two corners, or its own chain point
+        if boxed:
+            r0 = 2 * (p // 4)
+            at = (ident[r0:r0 + 2, lo:k1] == p) & held[r0:r0 + 2, lo:k1]
+            loaded = at[0] | at[1]
+        else:
+            loaded = ((ident[:, lo:k1] == p) & held[:, lo:k1]).any(axis=0)
+        if not loaded[-1]:
+            continue
+        off = np.flatnonzero(~loaded)
+        s0 = lo + (int(off[-1]) + 1 if off.size else 0)
+        start = s0 if start is None else min(start, s0)
+    return start
+
+
+def _add_rebounds(struck: list[_Struck], robot: _Robot) -> None:
+    """Append to each struck cantilever's windows its rebound: its links take their impact share
+    over a quarter period of its swing (``_rebound_samples``) instead of the impact time, and
+    ``REBOUND`` times that share again, given back over the elastic time after; all at once."""
+    swing = _rebound_samples(robot, np.array([s.links for s in struck]), np.array([s.root for s in struck]),
+                             np.array([s.sample for s in struck]))
+    for s, n in zip(struck, swing, strict=True):
+        k2, part, beyond = s.sample, s.handed, s.links
+        end = k2 + n
+        kick = REBOUND * (1.0 - part)
+        s.parts.extend([Window(k2, k2 + robot.spread, part - 1.0, beyond), Window(k2, end, 1.0 - part + kick, beyond),
+                        Window(end, end + robot.handover, -kick, beyond)])
+
+
 def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndarray, normal: np.ndarray,
              robot: _Robot, points_first: bool = False, corners: int = 0,
              owner: np.ndarray | None = None, released: list[bool] | None = None) -> list[list[Window]]:
@@ -653,17 +866,14 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     elastic split gave that corner before.
 
     With ``owner`` (P,) (the link of each candidate point; planar bodies), a cantilever struck at
-    its root (``_cantilevers``) is a base-excited oscillator on its servos: its links take their
-    impact share over a quarter period of its swing (``_rebound_samples``) instead of the impact
-    time, and ``REBOUND`` times that share again (they spring back: no floor contact there to
-    absorb it), given back over the elastic time after. Momentum is unchanged over the event.
+    its root (``_cantilevers``) is a base-excited oscillator on its servos: it springs back, no
+    floor contact there to absorb it (``_add_rebounds``). Momentum is unchanged over the event.
     """
     out: list[list[Window]] = []
     impact = robot.handover
     look = 8 * impact  # how far back a hand-over is looked for
     held_all: np.ndarray | None = None
-    # (an event's windows, its sample, hand-over share, cantilever links, root joint)
-    struck: list[tuple[list[Window], int, float, np.ndarray, int]] = []
+    struck: list[_Struck] = []
     if not points_first:
         ident, normal = ident.T, normal.T
     P = ident.shape[0]
@@ -671,11 +881,8 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
     boxed = 2 * robot.frames.links == P and ((points_first and corners == 4) or bool(
         np.all((ident >> 2) == np.arange(P)[:, None] // 2)))  # ident >= 0
     # per event: the first and last loaded link after it (owners ascending: all at once)
-    spans: list[tuple[int, int, bool]] | None = None
-    if owner is not None and events and bool(np.all(np.diff(owner) >= 0)):
-        on = normal[:, [k2 for _, k2 in events]] > 0  # (P, E)
-        spans = list(zip(owner[on.argmax(axis=0)].tolist(), owner[P - 1 - on[::-1].argmax(axis=0)].tolist(),
-                         np.asarray(on.any(axis=0)).tolist(), strict=True))
+    spans = (_loaded_spans(events, owner, normal)
+             if owner is not None and events and bool(np.all(np.diff(owner) >= 0)) else None)
     for i, (k1, k2) in enumerate(events):
         if released is not None and released[i]:  # a release: over the elastic time before it
             out.append([Window(max(0, k2 + 1 - impact), k2 + 1, 1.0)])
@@ -683,25 +890,10 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
         new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
         rocked = {p // corners for p in supports[k1 - 1].tolist() if p >= 0} if corners else set()
         start: int | None = None
-        lo = max(0, k1 - look)
-        if new and held_all is None:
-            held_all = normal > 1e-3 * normal.sum(axis=0)
-        for p in new:
-            assert held_all is not None
-            if corners and p // corners in rocked:
-                continue  # the other corner of a supporting link: struck, not handed over
-            # the points p can be: its link's two corners, or its own chain point
-            if boxed:
-                r0 = 2 * (p // 4)
-                at = (ident[r0:r0 + 2, lo:k1] == p) & held_all[r0:r0 + 2, lo:k1]
-                loaded = at[0] | at[1]
-            else:
-                loaded = ((ident[:, lo:k1] == p) & held_all[:, lo:k1]).any(axis=0)
-            if not loaded[-1]:
-                continue
-            off = np.flatnonzero(~loaded)
-            s0 = lo + (int(off[-1]) + 1 if off.size else 0)
-            start = s0 if start is None else min(start, s0)
+        if new:
+            if held_all is None:
+                held_all = normal > 1e-3 * normal.sum(axis=0)
+            start = _handover_start(new, rocked, corners, boxed, ident, held_all, max(0, k1 - look), k1)
         # a support loaded for longer than the body's elastic time before the kink took the load
         # over quasi-statically; for a shorter time, that share of the impulse is an impact
         held = 0.0 if start is None else (k2 - start) / max(impact, 1)
@@ -710,18 +902,12 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
         if start is not None and part > 0:
             parts.append(Window(start, k2 + 1, part))
         if owner is not None and part < 1.0 and REBOUND > 0:
-            ends = None if spans is None else spans[len(out)]
+            ends = None if spans is None else spans[i]
             for beyond, root in _cantilevers(new, owner, normal[:, k2], robot.frames.links, corners > 0, ends):
-                struck.append((parts, k2, part, beyond, root))
+                struck.append(_Struck(parts, k2, part, beyond, root))
         out.append(parts)
     if struck:  # the cantilevers' rebound windows, all at once
-        swing = _rebound_samples(robot, np.array([w[3] for w in struck]), np.array([w[4] for w in struck]),
-                                 np.array([w[1] for w in struck]))
-        for (parts, k2, part, beyond, _), n in zip(struck, swing, strict=True):
-            end = k2 + n
-            kick = REBOUND * (1.0 - part)
-            parts += [Window(k2, k2 + robot.spread, part - 1.0, beyond), Window(k2, end, 1.0 - part + kick, beyond),
-                      Window(end, end + impact, -kick, beyond)]
+        _add_rebounds(struck, robot)
     return out
 
 
@@ -818,29 +1004,73 @@ class _Outcome:
 # ============================================================================ spatial bodies
 
 
-def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _Outcome:
-    """The estimate of a body bending in both planes, in 3-D arrays."""
+@dataclass(frozen=True)
+class _SpatialFrame:
+    """The rest frame of a body bending in both planes, per sample: origin at the CoG's foot, Z up."""
+
+    Rr: np.ndarray  # (T, 3, 3) rows e1, e2, up in body coordinates
+    cog: np.ndarray  # (T, 3) m, the CoG in the body frame
+    h: np.ndarray  # (T,) m, its height
+
+    def to_rest(self, x: np.ndarray) -> np.ndarray:
+        """(T, ..., 3) body-frame points in the rest frame."""
+        T = self.cog.shape[0]
+        shape = x.shape
+        flat = x.reshape(T, -1, 3) - self.cog[:, None, :]
+        out = flat @ np.swapaxes(self.Rr, 1, 2)
+        out[..., 2] += self.h[:, None]
+        return out.reshape(shape)
+
+    def rotate(self, v: np.ndarray) -> np.ndarray:
+        """(T, ..., 3) body-frame directions in the rest frame."""
+        T = self.cog.shape[0]
+        return (v.reshape(T, -1, 3) @ np.swapaxes(self.Rr, 1, 2)).reshape(v.shape)
+
+
+@dataclass(frozen=True)
+class _SpatialRest:
+    """A body bending in both planes at rest on the floor (every tip a fall), in its rest frame:
+    what both passes read."""
+
+    frames: Frames
+    rock: SpatialRocking
+    frame: _SpatialFrame
+    X: np.ndarray  # (T, P) m, the candidate contact points
+    Y: np.ndarray
+    Z: np.ndarray
+    ident: np.ndarray  # (T, P) their material identities
+    owner: np.ndarray  # (P,) their links
+    partner: np.ndarray | None  # (P,) a chain point's other link (None: boxes)
+    stiffness: np.ndarray  # (P,) N/m, the floor's springs
+    joints: np.ndarray  # (T, J, 3) m, the joints
+    axes: np.ndarray  # (T, J, 3) their axes
+    allpos: np.ndarray  # (T, Q, 3) m, every contact point (``spatial_points``)
+    events: list[tuple[int, int]]  # the velocity kinks at landings (``kinks``)
+
+    def place(self, psi: np.ndarray, origin_xy: np.ndarray) -> Frames:
+        """The link poses in the floor frame: the rest pose turned by ``psi`` (T,) about the
+        vertical and moved by ``origin_xy`` (T, 2) over the floor."""
+        frame = self.frame
+        Rz = _rz(psi)
+        Rw = Rz @ frame.Rr
+        local = -mv(frame.Rr, frame.cog)
+        local[:, 2] += frame.h
+        origin = mv(Rz, local)
+        origin[:, :2] += origin_xy
+        return self.frames.in_world(Rw, origin)
+
+
+def _spatial_rest(env: Environment, robot: _Robot) -> _SpatialRest:
+    """The rest a spatial body follows on the floor (``rock_spatial``: falls instead of jumps) and
+    its joints and candidate contact points in that rest's frame."""
     frames = robot.frames
-    T, N = frames.samples, frames.links
-    dt = robot.dt
     cog = frames.cog
     allpts = spatial_points(frames)
     rest = rest_spatial(allpts, cog)
-    rock = rock_spatial(frames, allpts, rest, env.gravity, robot.inertia, dt)
-    up, h = rock.up, rock.height
+    rock = rock_spatial(frames, allpts, rest, env.gravity, robot.inertia, robot.dt)
+    up = rock.up
     chord = frames.p[:, 0] - frames.p[:, -1]
-    Rr = rest_frame(up, chord)  # rows e1, e2, up in body coordinates
-
-    def to_rest(x: np.ndarray) -> np.ndarray:
-        shape = x.shape
-        flat = x.reshape(T, -1, 3) - cog[:, None, :]
-        out = flat @ np.swapaxes(Rr, 1, 2)
-        out[..., 2] += h[:, None]
-        return out.reshape(shape)
-
-    def rotate(v: np.ndarray) -> np.ndarray:
-        return (v.reshape(T, -1, 3) @ np.swapaxes(Rr, 1, 2)).reshape(v.shape)
-
+    frame = _SpatialFrame(rest_frame(up, chord), cog, rock.height)
     if boxed(frames):
         low, owner, share = spatial_low_corners(frames, up)
         body_pts = np.stack([np.take_along_axis(a, low, axis=1) for a in (allpts.x, allpts.y, allpts.z)], axis=-1)
@@ -849,64 +1079,102 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
         body_pts = np.stack([allpts.x, allpts.y, allpts.z], axis=-1)
         owner, share = allpts.owner, allpts.share
         ident = np.broadcast_to(np.arange(body_pts.shape[1]), body_pts.shape[:2])
-    pos = to_rest(body_pts)
-    X, Y, Z = pos[..., 0], pos[..., 1], pos[..., 2]
-    partner = _chain_partner(frames)
-    stiffness = robot.k0 * share
-    joints_rest = to_rest(np.ascontiguousarray(frames.p[:, 1:-1]))
-    axes_rest = rotate(frames.joint_axes)
-    allpos = to_rest(np.stack([allpts.x, allpts.y, allpts.z], axis=-1))
+    pos = frame.to_rest(body_pts)
+    joints = frame.to_rest(np.ascontiguousarray(frames.p[:, 1:-1]))
+    allpos = frame.to_rest(np.stack([allpts.x, allpts.y, allpts.z], axis=-1))
+    return _SpatialRest(frames, rock, frame, pos[..., 0], pos[..., 1], pos[..., 2], ident, owner,
+                        _chain_partner(frames), robot.k0 * share, joints, frame.rotate(frames.joint_axes), allpos,
+                        kinks(rock.boundary, robot.spread))
 
-    def place(psi: np.ndarray, origin_xy: np.ndarray) -> Frames:
-        Rz = _rz(psi)
-        Rw = Rz @ Rr
-        local = -mv(Rr, cog)
-        local[:, 2] += h
-        origin = mv(Rz, local)
-        origin[:, :2] += origin_xy
-        return frames.in_world(Rw, origin)
 
-    events = kinks(rock.boundary, robot.spread)
+@dataclass(frozen=True)
+class _SpatialLoads:
+    """A spatial motion and what it asks of each link's neighbours and of the floor."""
 
-    def motion(world: Frames, windows):
-        a = impulse(second_derivative(world.com, dt), events, windows)
-        omega = angular_velocity(world.R, dt)
-        alpha = impulse(derivative(omega, dt), events, windows)
-        return a, momentum_rate(world.R, robot.inertia, omega, alpha)
+    a: np.ndarray  # (T, N, 3) m/s^2, the links' accelerations (floor frame)
+    hdot: np.ndarray  # (T, N, 3) the rate of their own angular momentum
+    f: np.ndarray  # (T, N, 3) N, m (a - g) of each link
+    mom: np.ndarray  # (T, N, 3) N m, its moment about the CoG
+    force: np.ndarray  # (T, 3) N, what the floor must give, rest orientation
+    L: np.ndarray  # (T, 3) N m, the rate of angular momentum about the CoG, rest orientation
+    moment: np.ndarray  # (T, 2) N m, the sums N X and N Y the supports must give
 
-    def loads(world: Frames, psi: np.ndarray, windows):
-        a, hdot = motion(world, windows)
-        zero = np.zeros((T, N, 3))
-        wcog = world.cog
-        f, mom = link_loads(world, a, hdot, env.gravity, zero, zero, wcog)
-        back = np.swapaxes(_rz(psi), 1, 2)
-        force = mv(back, f.sum(axis=1))  # what the floor must give, rest orientation
-        L = mv(back, mom.sum(axis=1))  # rate of angular momentum about the CoG
-        moment = np.stack([-h * force[:, 0] - L[:, 1], L[:, 0] - h * force[:, 1]], axis=1)
-        return a, hdot, f, mom, force, L, moment
 
-    def normals(world: Frames, psi: np.ndarray, active: np.ndarray | None, windows):
-        a, hdot, f, mom, force, L, moment = loads(world, psi, windows)
-        wcog = world.cog
-        tau0 = sweep(world, f, mom, wcog).torque
-        chain = Chain(joints_rest[..., 0], joints_rest[..., 1], axes_rest[..., 0], axes_rest[..., 1],
-                      robot.compliance, tau0)
-        split = split_normals(X, Y, Z, owner, stiffness, force[:, 2], moment, chain, False, N, robot.reach, active)
-        return split, a, hdot, force, L
+def _spatial_loads(rest: _SpatialRest, robot: _Robot, env: Environment, world: Frames, psi: np.ndarray,
+                   windows: list[list[Window]] | None) -> _SpatialLoads:
+    """The motion of the poses ``world`` (heading ``psi``) with the kinks' impulses delivered over
+    ``windows`` (None: their spikes removed), and its loads against gravity."""
+    dt, events = robot.dt, rest.events
+    T, N = rest.frames.samples, rest.frames.links
+    a = impulse(second_derivative(world.com, dt), events, windows)
+    omega = angular_velocity(world.R, dt)
+    alpha = impulse(derivative(omega, dt), events, windows)
+    hdot = momentum_rate(world.R, robot.inertia, omega, alpha)
+    zero = np.zeros((T, N, 3))
+    wcog = world.cog
+    f, mom = link_loads(world, a, hdot, env.gravity, zero, zero, wcog)
+    back = np.swapaxes(_rz(psi), 1, 2)
+    force = mv(back, f.sum(axis=1))  # what the floor must give, rest orientation
+    L = mv(back, mom.sum(axis=1))  # rate of angular momentum about the CoG
+    h = rest.frame.h
+    moment = np.stack([-h * force[:, 0] - L[:, 1], L[:, 0] - h * force[:, 1]], axis=1)
+    return _SpatialLoads(a, hdot, f, mom, force, L, moment)
 
-    # pass A: the smooth part of the rest motion, its normal forces and the travel they allow
+
+def _spatial_split(rest: _SpatialRest, robot: _Robot, world: Frames, loads: _SpatialLoads,
+                   active: np.ndarray | None) -> Split:
+    """The normal forces (T, P) that carry ``loads``: the floor's springs and the servos' yield
+    (``split_normals``), started from the loaded sets ``active`` when given."""
+    tau0 = sweep(world, loads.f, loads.mom, world.cog).torque
+    J, A = rest.joints, rest.axes
+    chain = Chain(J[..., 0], J[..., 1], A[..., 0], A[..., 1], robot.compliance, tau0)
+    return split_normals(rest.X, rest.Y, rest.Z, rest.owner, rest.stiffness, loads.force[:, 2], loads.moment, chain,
+                         False, robot.frames.links, robot.reach, active)
+
+
+def _spatial_split_at(rest: _SpatialRest, robot: _Robot, world: Frames, loads: _SpatialLoads, before: Split,
+                      rows: np.ndarray) -> Split:
+    """``_spatial_split`` at the instants ``rows`` only, started from ``before``'s loaded sets."""
+    tau0 = sweep(world, loads.f, loads.mom, world.cog).torque[rows]
+    J, A = rest.joints, rest.axes
+    chain = Chain(J[rows, :, 0], J[rows, :, 1], A[rows, :, 0], A[rows, :, 1], robot.compliance, tau0)
+    return split_normals(rest.X[rows], rest.Y[rows], rest.Z[rows], rest.owner, rest.stiffness, loads.force[rows, 2],
+                         loads.moment[rows], chain, False, robot.frames.links, robot.reach, before.active[rows])
+
+
+def _spatial_friction(rest: _SpatialRest, robot: _Robot, model: str, mu: float, split: Split,
+                      loads: _SpatialLoads, twist: np.ndarray | None) -> tuple[_Supports, fr.FrictionSolution]:
+    """The supports of ``split`` and the friction they give against the force and yaw moment the
+    motion needs (chapter: ``twist`` the body's motion along its own curve)."""
+    sup = _supports(split.normal, rest.X, rest.Y)
+    u = _spatial_point_velocity(rest.allpos, rest.ident, sup, robot.dt)
+    need = np.stack([loads.force[:, 0], loads.force[:, 1], loads.L[:, 2]], axis=1)
+    return sup, _friction(model, sup, u, need, mu, twist)
+
+
+@dataclass(frozen=True)
+class _SpatialPassA:
+    """Pass A's results: the smooth rest motion's normal forces and the travel they allow."""
+
+    split: Split
+    twist: np.ndarray | None  # (T, 3) chapter: the body's motion along its own curve
+    psi: np.ndarray  # (T,) rad, the heading
+    world: Frames  # the link poses in the floor frame, the travel included
+
+
+def _spatial_pass_a(rest: _SpatialRest, robot: _Robot, env: Environment, model: str) -> _SpatialPassA:
+    """Pass A: the smooth part of the rest motion, its normal forces and the travel they allow."""
+    T, dt = rest.frames.samples, robot.dt
     psi0 = np.zeros(T)
-    world = place(psi0, np.zeros((T, 2)))
-    split, a, hdot, force, L = normals(world, psi0, None, None)
-    sup = _supports(split.normal, X, Y)
-    u = _spatial_point_velocity(allpos, ident, sup, dt)
-    need = np.stack([force[:, 0], force[:, 1], L[:, 2]], axis=1)
-    twist = _spatial_along_curve(frames, to_rest, rotate, dt) if model == "chapter" else None
-    first = _friction(model, sup, u, need, env.friction, twist)
+    world = rest.place(psi0, np.zeros((T, 2)))
+    loads = _spatial_loads(rest, robot, env, world, psi0, None)
+    split = _spatial_split(rest, robot, world, loads, None)
+    twist = _spatial_along_curve(rest.frames, rest.frame.to_rest, rest.frame.rotate, dt) if model == "chapter" else None
+    sup, first = _spatial_friction(rest, robot, model, env.friction, split, loads, twist)
     omega = first.twist[:, 2:]
     if model == "stick":
         # the friction the supports can give bounds how fast the body's speed and turning change
-        acc = env.friction * np.maximum(force[:, 2], 0.0) / robot.mass
+        acc = env.friction * np.maximum(loads.force[:, 2], 0.0) / robot.mass
         # the turn: the supports' friction moment about the CoG's foot over the body's moment of
         # inertia about the vertical (one support resists a turn only through its contact patch)
         moment_cap = env.friction * (sup.normal * (np.hypot(sup.X, sup.Y) + 2.0 / 3.0 * fr.PATCH)).sum(axis=1)
@@ -917,38 +1185,42 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     odot = (_rz(psi)[:, :2, :2] @ first.twist[:, :2, None])[..., 0]
     if model == "stick":
         odot = grip_limited(odot, acc, dt)
-    world = place(psi, _cumtrapz(odot, dt))
-    # the kinks' impulses on the new supports; pass B: the whole motion, warm-started
-    windows = _windows(events, rock.supports, ident, split.normal, robot, corners=8 if boxed(frames) else 0)
-    # the elastic split takes the sustained load and the hand-overs (slow enough for the body to
-    # follow); an impact's impulse is taken where the body rests (``_struck``)
-    calm = [[w for w in parts if w.start < k2] for parts, (_, k2) in zip(windows, events, strict=True)]
-    split, _, _, force_c, L_c = normals(world, psi, split.active, calm)
-    a, hdot, f, mom, force, L, moment = loads(world, psi, windows)
-    moment_c = np.stack([-h * force_c[:, 0] - L_c[:, 1], L_c[:, 0] - h * force_c[:, 1]], axis=1)
-    struck, bad = _struck(split.normal, X, Y, force[:, 2] - force_c[:, 2], moment - moment_c,
-                          _landed(split.normal, events, windows, robot.handover))
-    if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
-        tau0 = sweep(world, f, mom, world.cog).torque[bad]
-        chain = Chain(joints_rest[bad, :, 0], joints_rest[bad, :, 1], axes_rest[bad, :, 0], axes_rest[bad, :, 1],
-                      robot.compliance, tau0)
-        struck[bad] = split_normals(X[bad], Y[bad], Z[bad], owner, stiffness, force[bad, 2], moment[bad], chain,
-                                    False, N, robot.reach, split.active[bad]).normal
-    split = dataclasses.replace(split, normal=struck)
-    sup = _supports(split.normal, X, Y)
-    u = _spatial_point_velocity(allpos, ident, sup, dt)
-    need = np.stack([force[:, 0], force[:, 1], L[:, 2]], axis=1)
-    sol = _friction(model, sup, u, need, env.friction, twist)
+    return _SpatialPassA(split, twist, psi, rest.place(psi, _cumtrapz(odot, dt)))
 
-    # contact forces on the links, floor frame, moments about the CoG
+
+def _spatial_pass_b(rest: _SpatialRest, robot: _Robot, env: Environment,
+                    a: _SpatialPassA) -> tuple[Split, _SpatialLoads, list[list[Window]]]:
+    """Pass B, warm-started: the kinks' impulses on the new supports; the elastic split takes the
+    sustained load and the hand-overs (slow enough for the body to follow), an impact's impulse is
+    taken where the body rests (``_struck``)."""
+    windows = _windows(rest.events, rest.rock.supports, rest.ident, a.split.normal, robot,
+                       corners=8 if boxed(rest.frames) else 0)
+    calm = [[w for w in parts if w.start < k2] for parts, (_, k2) in zip(windows, rest.events, strict=True)]
+    loads_c = _spatial_loads(rest, robot, env, a.world, a.psi, calm)
+    split = _spatial_split(rest, robot, a.world, loads_c, a.split.active)
+    loads = _spatial_loads(rest, robot, env, a.world, a.psi, windows)
+    struck, bad = _struck(split.normal, rest.X, rest.Y, loads.force[:, 2] - loads_c.force[:, 2],
+                          loads.moment - loads_c.moment, _landed(split.normal, rest.events, windows, robot.handover))
+    if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
+        struck[bad] = _spatial_split_at(rest, robot, a.world, loads, split, bad).normal
+    return dataclasses.replace(split, normal=struck), loads, windows
+
+
+def _spatial_outcome(rest: _SpatialRest, robot: _Robot, env: Environment, model: str, world: Frames,
+                     psi: np.ndarray, split: Split, loads: _SpatialLoads, sup: _Supports, sol: fr.FrictionSolution,
+                     windows: list[list[Window]]) -> _Outcome:
+    """The floor's forces on the links (floor frame, moments about the CoG), the chapter model's
+    pull at the head, what the contact could not balance, and the joint torques."""
+    T, N = rest.frames.samples, rest.frames.links
+    X, Y, owner, partner = rest.X, rest.Y, rest.owner, rest.partner
     Rz = _rz(psi)
     f_rest = np.stack([_scatter(sol.force[..., 0], sup, X.shape), _scatter(sol.force[..., 1], sup, X.shape),
                        split.normal], axis=-1)
-    arm = np.stack([X, Y, np.broadcast_to(-h[:, None], X.shape)], axis=-1)
+    arm = np.stack([X, Y, np.broadcast_to(-rest.frame.h[:, None], X.shape)], axis=-1)
     m_rest = cross(arm, f_rest)
     ext_f = _to_links(f_rest, owner, partner, N) @ np.swapaxes(Rz, 1, 2)
     ext_m = _to_links(m_rest, owner, partner, N) @ np.swapaxes(Rz, 1, 2)
-    need_f, need_m = mv(Rz, force), mv(Rz, L)
+    need_f, need_m = mv(Rz, loads.force), mv(Rz, loads.L)
     pull = np.zeros((T, 3))
     wcog = world.cog
     if model == "chapter":
@@ -958,7 +1230,7 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
         ext_f[:, 0] += pull
         ext_m[:, 0] += cross(arm_head, pull) + couple
     residual = np.concatenate([need_f - ext_f.sum(axis=1), need_m - ext_m.sum(axis=1)], axis=1)
-    f, mom = link_loads(world, a, hdot, env.gravity, ext_f, ext_m, wcog)
+    f, mom = link_loads(world, loads.a, loads.hdot, env.gravity, ext_f, ext_m, wcog)
     tail = sweep(world, f, mom, wcog, side="tail")
     # what the contact could not balance changes the body's rigid motion, link by link as inertia
     df, dm = _unbalanced(world, robot.inertia, residual, wcog)
@@ -966,7 +1238,16 @@ def _spatial(traj: Trajectory, env: Environment, model: str, robot: _Robot) -> _
     moment_origin = ext_m + cross(np.broadcast_to(wcog[:, None, :], ext_f.shape), ext_f)
     normal = _to_links(split.normal, owner, partner, N)
     return _Outcome(both.torque, tail.torque, wcog, sol.required, sol.slip, pull, residual, normal,
-                    lambda: (ext_f, moment_origin, world), _transients(T, events, windows), psi)
+                    lambda: (ext_f, moment_origin, world), _transients(T, rest.events, windows), psi)
+
+
+def _spatial(env: Environment, model: str, robot: _Robot) -> _Outcome:
+    """The estimate of a body bending in both planes, in 3-D arrays."""
+    rest = _spatial_rest(env, robot)
+    a = _spatial_pass_a(rest, robot, env, model)
+    split, loads, windows = _spatial_pass_b(rest, robot, env, a)
+    sup, sol = _spatial_friction(rest, robot, model, env.friction, split, loads, a.twist)
+    return _spatial_outcome(rest, robot, env, model, a.world, a.psi, split, loads, sup, sol, windows)
 
 
 def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[list[Window]],
@@ -1094,8 +1375,8 @@ def outcome(traj: Trajectory, profile: Profile, env: Environment, friction_model
     dt = 1.0 / traj.rate if traj.samples > 1 else 1.0
     robot = _robot(profile, frames, dt)
     if frames.pitch is not None:
-        return _planar(traj, env, friction_model, robot, frames.pitch)
-    return _spatial(traj, env, friction_model, robot)
+        return _planar(env, friction_model, robot, frames.pitch)
+    return _spatial(env, friction_model, robot)
 
 
 def figures(traj: Trajectory, env: Environment, model: str, window: float, out: _Outcome) -> TorqueEstimate:
