@@ -387,7 +387,7 @@ def _links_first(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a.T)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class _LineFrame:
     """The rest frame of a planar body: origin at the CoG's foot, X along the floor, per sample."""
 
@@ -408,7 +408,7 @@ class _LineFrame:
         return X, dz
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _PlanarRest:
     """A planar body at rest on the floor (every tip a fall), in its rest frame, links (points,
     joints) first and time last: what both passes read."""
@@ -484,7 +484,7 @@ def _planar_rest(env: Environment, robot: _Robot, pitch: np.ndarray) -> _PlanarR
                        robot.inertia[:, 1, None])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _PlanarLoads:
     """What a planar motion asks of each link's neighbours and the floor (N, T), and in total (T,)."""
 
@@ -538,7 +538,7 @@ def _planar_friction(rest: _PlanarRest, robot: _Robot, model: str, mu: float, sp
     return sup, fr.chapter_line(sup.normal, u, V, Fx, mu)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _PlanarPassA:
     """Pass A's results: the rest motion without its kinks' spikes, its normal forces, the travel."""
 
@@ -566,7 +566,7 @@ def _planar_pass_a(rest: _PlanarRest, robot: _Robot, env: Environment, model: st
     return _PlanarPassA(smooth_t, excess, split, start, _cumtrapz(V, dt))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _PlanarImpulses:
     """The kinks' impulses placed: their windows, and the motion (3N + 1, T: a_x, a_z, alpha per
     link, the travel's a_x) with all of them (``full``) or only their calm shares (``calm``)."""
@@ -789,7 +789,7 @@ def _releases(events: list[tuple[int, int]], excess: np.ndarray, X: np.ndarray, 
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _Struck:
     """A cantilever a landing strikes at its root (``_cantilevers``), awaiting its rebound windows."""
 
@@ -1004,7 +1004,7 @@ class _Outcome:
 # ============================================================================ spatial bodies
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _SpatialFrame:
     """The rest frame of a body bending in both planes, per sample: origin at the CoG's foot, Z up."""
 
@@ -1027,7 +1027,7 @@ class _SpatialFrame:
         return (v.reshape(T, -1, 3) @ np.swapaxes(self.Rr, 1, 2)).reshape(v.shape)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _SpatialRest:
     """A body bending in both planes at rest on the floor (every tip a fall), in its rest frame:
     what both passes read."""
@@ -1087,7 +1087,7 @@ def _spatial_rest(env: Environment, robot: _Robot) -> _SpatialRest:
                         kinks(rock.boundary, robot.spread))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _SpatialLoads:
     """A spatial motion and what it asks of each link's neighbours and of the floor."""
 
@@ -1152,7 +1152,7 @@ def _spatial_friction(rest: _SpatialRest, robot: _Robot, model: str, mu: float, 
     return sup, _friction(model, sup, u, need, mu, twist)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class _SpatialPassA:
     """Pass A's results: the smooth rest motion's normal forces and the travel they allow."""
 

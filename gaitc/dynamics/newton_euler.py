@@ -137,7 +137,7 @@ def kinks(boundary: np.ndarray, gap: int = 2) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(firsts, lasts, strict=True) if a >= 2 and b <= T - 2]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Window:
     """One share of a kink's impulse, delivered uniformly over samples ``start`` to ``stop - 1``.
 
