@@ -146,6 +146,9 @@ def test_check_imports_one_kind_one_target_and_neither_rich_nor_metadata():
     assert not {m for m in modules if m == "rich" or m.startswith(("rich.", "importlib.metadata"))}
     assert not modules & {"statistics", "secrets", "difflib", "json", "csv"}  # each ms to import, none needed here
     assert "gaitc.files.sequence_io" not in modules  # a gait, not a compiled sequence
+    heavy = ("matplotlib", "mujoco", "serial", "distributed", "scipy", "gaitc.sim", "gaitc.analysis", "gaitc.plot",
+             "gaitc.emulate", "gaitc.stream.session", "gaitc.files.profile_io")
+    assert not {m for m in modules if any(m == h or m.startswith(h + ".") for h in heavy)}  # extras, other stages
 
 
 def test_help_imports_no_command_and_no_numpy():
