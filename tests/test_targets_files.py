@@ -10,9 +10,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitc.errors import InputError
-from gaitc.protocols.maestro_script import ScriptError, compiled_size
+from gaitc.protocols.maestro_script import COMMAND_FAMILIES, COMMANDS, MINI_ONLY, ScriptError, compiled_size
 from gaitc.targets import get_target
 from tests.helpers import REFERENCE
 from tests.test_targets_roundtrip import PROFILES, gait_random, gait_wave, make_traj
@@ -130,6 +132,38 @@ def test_size_of_the_reference_example_script():
 ])
 def test_size_rules(script: str, size: int):
     assert compiled_size(script).bytes == size
+
+
+@pytest.mark.parametrize("family", sorted(COMMAND_FAMILIES))
+def test_every_command_of_every_family_is_one_byte(family: str):
+    for word in COMMAND_FAMILIES[family]:
+        assert compiled_size(f"1 {word.lower()} 2", mini=True).bytes == 2 + 1 + 2, word
+
+
+@st.composite
+def _closed_script(draw) -> str:
+    """A script without subroutines whose blocks are all closed."""
+    parts = []
+    for kind in draw(st.lists(st.sampled_from(["lits", "command", "loop", "if", "label"]), max_size=12)):
+        if kind == "lits":
+            parts.append(" ".join(map(str, draw(st.lists(st.integers(0, 65535), min_size=1, max_size=30)))))
+        elif kind == "command":
+            parts.append(draw(st.sampled_from(sorted(COMMANDS - MINI_ONLY))))
+        elif kind == "loop":
+            parts.append("begin 3 while 4 5 repeat")
+        elif kind == "if":
+            parts.append(draw(st.sampled_from(["1 if 2 endif", "1 if 2 else 300 endif"])))
+        else:
+            parts.append("here: goto here")
+    return " ".join(parts)
+
+
+@settings(max_examples=200, deadline=None)
+@given(a=_closed_script(), b=_closed_script(), mini=st.booleans())
+def test_sizes_add_across_a_command(a: str, b: str, mini: bool):
+    """Instructions do not reach across a command: the size of ``a quit b`` is theirs plus one."""
+    whole = compiled_size(f"{a}\nquit\n{b}", mini=mini).bytes
+    assert whole == compiled_size(a, mini=mini).bytes + 1 + compiled_size(b, mini=mini).bytes
 
 
 def test_calls_after_the_128th_subroutine_take_three_bytes_and_the_micro_refuses_them():

@@ -321,45 +321,65 @@ def format_block(values: np.ndarray, style: str, seps: np.ndarray) -> bytes:
     """Text of ``values`` (M,) float64 formatted by ``style`` (``repr`` or ``g12``), each followed
     by its separator: ``seps`` (M,) uint64, up to 8 bytes (0 bytes are dropped)."""
     x = np.ascontiguousarray(values, dtype=float).ravel()
-    M = x.size
-    if M == 0:
+    if x.size == 0:
         return b""
     st = STYLES[style]
     D, X, ok = _decimals(x, style)
     ex = _exponents(st)
     xi = X + ex.offset
     col = ex.column.take(xi)
-    sci = col >= st.limit + 4
+    row, ok = _row(style, col, ex.whole.take(xi), seps, ok)
+    text, n = _pieces(row, D, X, D // ex.divisor.take(xi), seps)
+    keys = (np.signbit(x) * st.precision + (n - 1)) * st.columns + col  # the layout: an index into _masks
+    text &= _masks(row).take(keys).view(np.uint8).reshape(x.size, -1)
+    _python_writes(text, row, x, ok)
+    return _compact(text)
+
+
+def _row(style: str, column: np.ndarray, whole: np.ndarray, seps: np.ndarray,
+         ok: np.ndarray) -> tuple[_Row, np.ndarray]:
+    """The block's row: as many integer digits as its widest value, an exponent field when more
+    than SCIENTIFIC_SHARE of its values are scientific (else those are Python's to write: ``ok``
+    cleared), the separators' bytes."""
+    sci = column >= STYLES[style].limit + 4
     scientific = int(np.count_nonzero(sci))
     sep_bytes = (int(np.bitwise_or.reduce(seps)).bit_length() + 7) // 8
-    row = _Row(style, int(ex.whole.take(xi).max()), scientific > SCIENTIFIC_SHARE * M, sep_bytes)
+    row = _Row(style, int(whole.max()), scientific > SCIENTIFIC_SHARE * column.size, sep_bytes)
     if scientific and not row.exponent:
-        ok &= ~sci
-    # each piece at its fixed place in the row; the layout's mask keeps the value's text
+        ok = ok & ~sci
+    return row, ok
+
+
+def _pieces(row: _Row, D: np.ndarray, X: np.ndarray, whole: np.ndarray,
+            seps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every piece of every value's text at its place in the row (M, row.width) uint8, before
+    the masks, and the values' significant digit counts."""
+    M = D.size
     text = np.empty((M, row.width), dtype=np.uint8)
     text[:, 0] = ord("-")
     text[:, row.point] = ord(".")
-    whole = D // ex.divisor.take(xi)
     if row.whole == 1:
         text[:, 1] = whole.astype(np.uint8) + np.uint8(48)
     else:
         words = np.empty((M, -(-row.whole // 4)), dtype=np.uint32)
         _chunks(whole, words)
         text[:, 1:row.point] = words.view(np.uint8)[:, words.shape[1] * 4 - row.whole:]
-    n = _significant(_chunks(D, text[:, row.digits:row.e].view(np.uint32)), st.precision)
+    n = _significant(_chunks(D, text[:, row.digits:row.e].view(np.uint32)), STYLES[row.style].precision)
     if row.exponent:
         text[:, row.e:row.e + 3] = np.frombuffer(b"e+-", dtype=np.uint8)
         _chunks(np.minimum(np.abs(X), 9999), text[:, row.e + 3:row.e + 7].view(np.uint32))
     sep_text = np.ascontiguousarray(seps, dtype=np.uint64).view(np.uint8).reshape(M, 8)
     text[:, row.separator:] = sep_text[:, :row.sep]
-    keys = (np.signbit(x) * st.precision + (n - 1)) * st.columns + col  # the layout: an index into _masks
-    text &= _masks(row).take(keys).view(np.uint8).reshape(M, -1)
+    return text, n
+
+
+def _python_writes(text: np.ndarray, row: _Row, x: np.ndarray, ok: np.ndarray) -> None:
+    """Python's own text for the values not ``ok``, in their rows (the separator stays)."""
     for i in np.flatnonzero(~ok).tolist():
-        python = _python(float(x[i]), style).encode()
+        python = _python(float(x[i]), row.style).encode()
         assert len(python) <= row.separator
         text[i, :row.separator] = 0
         text[i, :len(python)] = np.frombuffer(python, dtype=np.uint8)
-    return _compact(text)
 
 
 def _compact(text: np.ndarray) -> bytes:

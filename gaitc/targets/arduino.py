@@ -99,28 +99,31 @@ def arduino_pins(profile: Profile) -> list[int]:
     return list(pins)
 
 
-def render(traj: Trajectory, profile: Profile) -> bytes:
-    """The header as ASCII text; refused when a pin, a pulse range or the table size does not fit."""
-    with for_target("arduino"):
-        units = calibration.to_units(traj.angles, profile, "us", time=traj.time)
-    pins = arduino_pins(profile)
-    where = Location(profile.source or profile.name)
+def _attach_limits(profile: Profile, where: Location) -> tuple[np.ndarray, np.ndarray]:
+    """The pulse range each servo is attached with: its own, widened to what the Servo library
+    stores (refused when the range is beyond what it can attach)."""
     m = calibration.unit_map(profile, "us")
     lo, hi = m.lo_int, m.hi_int
     if lo.min() < ATTACH_MIN_RANGE[0] or hi.max() > ATTACH_MAX_RANGE[1]:
         raise InputError(f"pulse widths {lo.min()}-{hi.max()} us are beyond what the Arduino Servo library "
                          f"can attach ({ATTACH_MIN_RANGE[0]}-{ATTACH_MAX_RANGE[1]} us)", where)
-    attach_min = np.minimum(lo, ATTACH_MIN_RANGE[1])
-    attach_max = np.maximum(hi, ATTACH_MAX_RANGE[0])
-    frames, joints = units.shape
+    return np.minimum(lo, ATTACH_MIN_RANGE[1]), np.maximum(hi, ATTACH_MAX_RANGE[0])
+
+
+def _table_bytes(frames: int, joints: int, where: Location) -> int:
+    """The frame table's size in flash (refused above what one AVR object holds)."""
     table_bytes = 2 * frames * joints
     if table_bytes > MAX_TABLE_BYTES:
         raise InputError(f"the frame table is {table_bytes} bytes ({frames} frames x {joints} joints x 2); an AVR "
                          f"object holds at most {MAX_TABLE_BYTES}: lower --rate or --duration", where)
-    guard = f"GAITC_{_identifier(traj.provenance.gait)}_H"
-    period_us = int(calibration.round_half_away(np.array(1e6 / traj.rate)))
+    return table_bytes
+
+
+def _comment(traj: Trajectory, profile: Profile, pins: list[int], table_bytes: int) -> list[str]:
+    """The leading block comment: provenance, the table's shape, the pins, and the player sketch."""
     p = traj.provenance
-    comment = [
+    frames, joints = traj.angles.shape
+    lines = [
         f"gaitc arduino: gait {p.gait} ({p.gait_hash[:12]}) on profile {p.profile} ({p.profile_hash[:12]})",
         f"{frames} frames x {joints} joints at {traj.rate:g} Hz ({traj.duration:.3f} s); table {table_bytes} "
         "bytes of flash",
@@ -134,47 +137,75 @@ def render(traj: Trajectory, profile: Profile) -> bytes:
         "",
         *sketch("gait.h").splitlines(),
     ]
-    out = ["/*"] + [f" * {c_comment(line)}".rstrip() for line in comment] + [" */"]
-    out += [
-        f"#ifndef {guard}",
-        f"#define {guard}",
-        "",
-        "#include <stdint.h>",
-        "#if defined(__AVR__)",
-        "#include <avr/pgmspace.h>",
-        "#endif",
-        "#ifndef PROGMEM",
-        "#define PROGMEM /* host or core without flash attributes: plain const data */",
-        "#endif",
-        "#ifndef pgm_read_word",
-        "#define pgm_read_word(addr) (*(const uint16_t *)(addr))",
-        "#endif",
-        "",
-        f"#define GAITC_JOINTS {joints}",
-        f"#define GAITC_FRAMES {frames}UL",
-        f"#define GAITC_PERIOD_US {period_us}UL",
-        f"#define GAITC_START_MS {START_MS}UL",
-        "",
+    return ["/*"] + [f" * {c_comment(line)}".rstrip() for line in lines] + [" */"]
+
+
+# plain C on any compiler: the AVR flash attributes where they exist, ordinary const data elsewhere
+SHIM = [
+    "#include <stdint.h>",
+    "#if defined(__AVR__)",
+    "#include <avr/pgmspace.h>",
+    "#endif",
+    "#ifndef PROGMEM",
+    "#define PROGMEM /* host or core without flash attributes: plain const data */",
+    "#endif",
+    "#ifndef pgm_read_word",
+    "#define pgm_read_word(addr) (*(const uint16_t *)(addr))",
+    "#endif",
+]
+
+ACCESSOR = [
+    "/* Pulse width (us) of joint j in frame k, read from flash. */",
+    "static inline uint16_t gaitc_pulse(unsigned long k, uint8_t j) {",
+    "  return pgm_read_word(&gaitc_frames[k][j]);",
+    "}",
+]
+
+
+def _defines(traj: Trajectory, joints: int, frames: int) -> list[str]:
+    period_us = int(calibration.round_half_away(np.array(1e6 / traj.rate)))
+    return [f"#define GAITC_JOINTS {joints}", f"#define GAITC_FRAMES {frames}UL",
+            f"#define GAITC_PERIOD_US {period_us}UL", f"#define GAITC_START_MS {START_MS}UL"]
+
+
+def _servo_arrays(pins: list[int], attach_min: np.ndarray, attach_max: np.ndarray) -> list[str]:
+    return [
         f"static const uint8_t gaitc_pins[GAITC_JOINTS] = {_c_array(pins)};",
         f"static const uint16_t gaitc_attach_min[GAITC_JOINTS] = {_c_array([int(v) for v in attach_min])};",
         f"static const uint16_t gaitc_attach_max[GAITC_JOINTS] = {_c_array([int(v) for v in attach_max])};",
-        "",
-        "static const uint16_t gaitc_frames[GAITC_FRAMES][GAITC_JOINTS] PROGMEM = {",
     ]
+
+
+def _frame_table(units: np.ndarray) -> list[str]:
+    """The PROGMEM table, one frame per entry, PER_ROW values per source line."""
+    frames = units.shape[0]
+    out = ["static const uint16_t gaitc_frames[GAITC_FRAMES][GAITC_JOINTS] PROGMEM = {"]
     for k in range(frames):
         row = [str(int(v)) for v in units[k]]
         chunks = [", ".join(row[i:i + PER_ROW]) for i in range(0, len(row), PER_ROW)]
         out.append("  {" + ",\n   ".join(chunks) + "}" + ("," if k < frames - 1 else ""))
-    out += [
-        "};",
-        "",
-        "/* Pulse width (us) of joint j in frame k, read from flash. */",
-        "static inline uint16_t gaitc_pulse(unsigned long k, uint8_t j) {",
-        "  return pgm_read_word(&gaitc_frames[k][j]);",
-        "}",
-        "",
-        f"#endif /* {guard} */",
-        "",
+    return [*out, "};"]
+
+
+def render(traj: Trajectory, profile: Profile) -> bytes:
+    """The header as ASCII text; refused when a pin, a pulse range or the table size does not fit."""
+    with for_target("arduino"):
+        units = calibration.to_units(traj.angles, profile, "us", time=traj.time)
+    pins = arduino_pins(profile)
+    where = Location(profile.source or profile.name)
+    attach_min, attach_max = _attach_limits(profile, where)
+    frames, joints = units.shape
+    table_bytes = _table_bytes(frames, joints, where)
+    guard = f"GAITC_{_identifier(traj.provenance.gait)}_H"
+    out = [
+        *_comment(traj, profile, pins, table_bytes),
+        f"#ifndef {guard}", f"#define {guard}", "",
+        *SHIM, "",
+        *_defines(traj, joints, frames), "",
+        *_servo_arrays(pins, attach_min, attach_max), "",
+        *_frame_table(units), "",
+        *ACCESSOR, "",
+        f"#endif /* {guard} */", "",
     ]
     return "\n".join(out).encode("ascii", "replace")
 
