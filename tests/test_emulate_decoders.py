@@ -298,3 +298,15 @@ def test_lx16a_load_or_unload_write_is_decoded() -> None:
         (3, "load_or_unload_write", 0), (3, "load_or_unload_write", 1)]
     bad = d.Lx16aFramer().feed(bytes.fromhex("55 55 03 04 1F 00 DA"))
     assert bad[0].kind == "error" and bad[0].data["error"] == "checksum"
+
+
+def test_crc7_agrees_with_the_encoders_register_form() -> None:
+    """Two formulations of one CRC (division here, a shifted register in gaitc.protocols.maestro)."""
+    import random
+
+    from gaitc.protocols.maestro import crc7
+
+    rng = random.Random(7)
+    for n in range(1, 40):
+        data = bytes(rng.randrange(256) for _ in range(n))
+        assert d.crc7_maestro(data) == crc7(data)

@@ -29,9 +29,10 @@ from gaitc.errors import InputError, did_you_mean
 if TYPE_CHECKING:
     from gaitc.types import Joint, Profile
 
-PROTOCOLS = ("maestro", "pololu", "mini-ssc", "ssc32", "dynamixel2", "dynamixel1", "lx16a")
+# the protocols there is a decoder and a device model for -> the unit of the targets it records
 UNITS = {"maestro": "qus", "pololu": "qus", "mini-ssc": "ssc", "ssc32": "us", "dynamixel2": "ticks",
          "dynamixel1": "ticks", "lx16a": "ticks"}
+PROTOCOLS = tuple(UNITS)
 MAX_EXAMPLES = 20
 
 # the Maestro models and their channel counts; Set Multiple Targets exists on the Mini Maestros only

@@ -1,8 +1,9 @@
 """Receive-side parsers for every wire protocol gaitc speaks, written as a controller reads its line.
 
 This module is deliberately independent of ``gaitc.targets`` and ``gaitc.protocols``: it shares no
-code with the encoders (its own CRC-7, CRC-16 and checksums, its own framing), so that a mistake in
-one side is caught by the other in the end-to-end tests. Each ``*Framer`` is a byte-at-a-time (or
+code with the encoders (its own CRC-7 as a polynomial division and CRC-16 bit by bit, where the
+encoders shift a register and read a table; its own checksums and framing), so that a mistake in one
+side is caught by the other in the end-to-end tests. Each ``*Framer`` is a byte-at-a-time (or
 buffered) state machine: ``feed(data) -> list[Packet]``. Malformed input is reported as an error
 packet and the framer resynchronises the way the device would; nothing raises.
 
@@ -28,13 +29,16 @@ from typing import Protocol
 
 
 def crc7_maestro(data: bytes) -> int:
-    """Pololu Maestro CRC-7: per byte ``crc ^= b`` then 8 x (``crc&1 ? (crc^0x91)>>1 : crc>>1``)."""
-    crc = 0
-    for b in data:
-        crc ^= b
-        for _ in range(8):
-            crc = (crc ^ 0x91) >> 1 if crc & 1 else crc >> 1
-    return crc
+    """Pololu Maestro CRC-7 as the polynomial division it is: the message's bits (each byte least
+    significant bit first) times x^7, divided by x^7 + x^3 + 1; the remainder's x^6 .. x^0
+    coefficients are the CRC's bits 0 .. 6. (The encoder shifts a reflected register instead.)"""
+    bits = [(b >> i) & 1 for b in data for i in range(8)] + [0] * 7
+    divisor = (1, 0, 0, 0, 1, 0, 0, 1)  # x^7 + x^3 + 1, highest power first
+    for i in range(len(bits) - 7):
+        if bits[i]:
+            for j, d in enumerate(divisor):
+                bits[i + j] ^= d
+    return sum(bit << k for k, bit in enumerate(bits[-7:]))
 
 
 def crc16_dxl(data: bytes) -> int:
@@ -82,21 +86,22 @@ def _error(error: str, detail: str, raw: bytes | bytearray = b"", **more: object
 # --------------------------------------------------------------------------------------------------
 # Pololu Maestro: compact, Pololu and Mini SSC protocols on one line, optional CRC-7
 
-# command byte -> (name, number of data bytes; None = Set Multiple Targets' variable length)
-MAESTRO_COMMANDS: dict[int, tuple[str, int | None]] = {
-    0x84: ("set_target", 3),
-    0x87: ("set_speed", 3),
-    0x89: ("set_acceleration", 3),
-    0x8A: ("set_pwm", 4),
-    0x90: ("get_position", 1),
-    0x93: ("get_moving_state", 0),
+# command byte -> (name, its data fields in order as (field, bytes): 1 = one data byte, 2 = a 14-bit
+# value as lo, hi; None = Set Multiple Targets: count, first channel, then count 14-bit targets)
+MAESTRO_COMMANDS: dict[int, tuple[str, tuple[tuple[str, int], ...] | None]] = {
+    0x84: ("set_target", (("channel", 1), ("target_qus", 2))),
+    0x87: ("set_speed", (("channel", 1), ("speed", 2))),
+    0x89: ("set_acceleration", (("channel", 1), ("acceleration", 2))),
+    0x8A: ("set_pwm", (("on_time", 2), ("period", 2))),
+    0x90: ("get_position", (("channel", 1),)),
+    0x93: ("get_moving_state", ()),
     0x9F: ("set_multiple_targets", None),
-    0xA1: ("get_errors", 0),
-    0xA2: ("go_home", 0),
-    0xA4: ("stop_script", 0),
-    0xA7: ("restart_script", 1),
-    0xA8: ("restart_script_with_parameter", 3),
-    0xAE: ("get_script_status", 0),
+    0xA1: ("get_errors", ()),
+    0xA2: ("go_home", ()),
+    0xA4: ("stop_script", ()),
+    0xA7: ("restart_script", (("subroutine", 1),)),
+    0xA8: ("restart_script_with_parameter", (("subroutine", 1), ("parameter", 2))),
+    0xAE: ("get_script_status", ()),
 }
 
 
@@ -104,30 +109,44 @@ def _u14(lo: int, hi: int) -> int:
     return lo | (hi << 7)
 
 
+def _maestro_length(cmd: int) -> int | None:
+    """Data bytes after the command byte (None: Set Multiple Targets, whose first data byte says)."""
+    fields = MAESTRO_COMMANDS[cmd][1]
+    return None if fields is None else sum(width for _, width in fields)
+
+
 def _maestro_fields(cmd: int, data: bytes) -> dict:
-    name = MAESTRO_COMMANDS[cmd][0]
+    name, fields = MAESTRO_COMMANDS[cmd]
     out: dict = {"cmd": name}
-    if name == "set_target":
-        out.update(channel=data[0], target_qus=_u14(data[1], data[2]))
-    elif name == "set_speed":
-        out.update(channel=data[0], speed=_u14(data[1], data[2]))
-    elif name == "set_acceleration":
-        out.update(channel=data[0], acceleration=_u14(data[1], data[2]))
-    elif name == "set_pwm":
-        out.update(on_time=_u14(data[0], data[1]), period=_u14(data[2], data[3]))
-    elif name == "get_position":
-        out.update(channel=data[0])
-    elif name == "set_multiple_targets":
+    if fields is None:
         n = data[0]
-        out.update(
-            first_channel=data[1],
-            targets_qus=[_u14(data[2 + 2 * k], data[3 + 2 * k]) for k in range(n)],
-        )
-    elif name == "restart_script":
-        out.update(subroutine=data[0])
-    elif name == "restart_script_with_parameter":
-        out.update(subroutine=data[0], parameter=_u14(data[1], data[2]))
+        out.update(first_channel=data[1], targets_qus=[_u14(data[2 + 2 * k], data[3 + 2 * k]) for k in range(n)])
+        return out
+    at = 0
+    for field_name, width in fields:
+        out[field_name] = data[at] if width == 1 else _u14(data[at], data[at + 1])
+        at += width
     return out
+
+
+def _to_header(buf: bytearray, header: bytes, out: list[Packet], spare: int | None = None) -> bool:
+    """Drop what comes before the first ``header`` in ``buf`` (as one ``malformed`` packet in ``out``);
+    True when ``buf`` now starts with it. Without one, False, and the bytes at the end that could
+    begin a header are kept for the next feed. ``spare``: a byte that, repeated after the header,
+    is one more sync byte rather than the packet's first (the header starts at the last of them)."""
+    i = buf.find(header)
+    if i < 0:
+        keep = next((k for k in range(len(header) - 1, 0, -1) if buf.endswith(header[:k])), 0)
+        if len(buf) > keep:
+            out.append(_error("malformed", "bytes outside a packet", buf[: len(buf) - keep]))
+            del buf[: len(buf) - keep]
+        return False
+    while spare is not None and i + len(header) < len(buf) and buf[i + len(header)] == spare:
+        i += 1
+    if i > 0:
+        out.append(_error("malformed", "bytes outside a packet", buf[:i]))
+        del buf[:i]
+    return True
 
 
 class Framer(Protocol):
@@ -243,7 +262,7 @@ class MaestroFramer:
             self._reset()
             return
         self._cmd = cmd
-        self._need = MAESTRO_COMMANDS[cmd][1]
+        self._need = _maestro_length(cmd)
         self._data = bytearray()
         self._state = "data"
         if self._need == 0:
@@ -485,21 +504,8 @@ class Dxl2Framer:
 
     def _next(self, out: list[Packet]) -> Packet | None:
         buf = self._buf
-        i = buf.find(b"\xff\xff\xfd\x00")
-        if i < 0:
-            # keep a possible header start at the end
-            keep = 0
-            for k in (3, 2, 1):
-                if len(buf) >= k and buf[-k:] == b"\xff\xff\xfd"[:k]:
-                    keep = k
-                    break
-            if len(buf) > keep:
-                out.append(_error("malformed", "bytes outside a packet", buf[: len(buf) - keep]))
-                del buf[: len(buf) - keep]
+        if not _to_header(buf, b"\xff\xff\xfd\x00", out):
             return None
-        if i > 0:
-            out.append(_error("malformed", "bytes outside a packet", buf[:i]))
-            del buf[:i]
         if len(buf) < 7:
             return None
         ident = buf[4]
@@ -594,19 +600,9 @@ class _HeaderLenFramer:
         hdr = bytes([self.sync, self.sync])
         while True:
             buf = self._buf
-            i = buf.find(hdr)
-            if i < 0:
-                keep = 1 if buf[-1:] == hdr[:1] else 0
-                if len(buf) > keep:
-                    out.append(_error("malformed", "bytes outside a packet", buf[: len(buf) - keep]))
-                    del buf[: len(buf) - keep]
+            # extra sync bytes (FF FF FF ID ...) are skipped where the ID is never the sync value
+            if not _to_header(buf, hdr, out, self.sync if self.skip_extra_sync else None):
                 return out
-            # skip extra sync bytes (FF FF FF ID ...): the ID is never the sync value
-            while self.skip_extra_sync and i + 2 < len(buf) and buf[i + 2] == self.sync:
-                i += 1
-            if i > 0:
-                out.append(_error("malformed", "bytes outside a packet", buf[:i]))
-                del buf[:i]
             if len(buf) < 4:
                 return out
             length = buf[3]
