@@ -36,11 +36,14 @@ ROOT = Path(__file__).parents[1]
     (1500.0, "pulse", "text", 4, "1500 us"),
     (math.pi, "number", "text", 6, "3.14159"),
     (2e6, "B/s", "text", 4, "2e+06 B/s"),
-    (math.radians(12.34), "rad", "table", 4, "12.3°"),
-    (math.radians(150.4), "rad/s", "table", 4, "150°/s"),
-    (0.0331, "m", "table", 4, "33.1 mm"),
-    (1.23456, "N m", "table", 4, "1.235 N m"),
-    (0.123456, "", "table", 4, "0.1235"),
+    (math.radians(12.34), "rad", "compact", 4, "12.3°"),
+    (math.radians(150.4), "rad/s", "compact", 4, "150°/s"),
+    (0.0331, "m", "compact", 4, "33.1 mm"),
+    (1.23456, "N m", "compact", 4, "1.235 N m"),
+    (0.123456, "", "compact", 4, "0.1235"),
+    (0.15749, "%", "compact", 4, "15.7 %"),
+    (0.25, "%", "text", 4, "25 %"),
+    (0.1, "Hz", "text", 9, "0.1 Hz"),
 ])
 def test_format_quantity_shows_si_values_as_people_read_them(value, unit, style, digits, shown):
     assert format_quantity(value, unit, style=style, digits=digits) == shown
@@ -49,7 +52,7 @@ def test_format_quantity_shows_si_values_as_people_read_them(value, unit, style,
 @pytest.mark.parametrize("value", [None, math.nan, math.inf])
 def test_a_missing_value_is_a_dash_in_either_style(value):
     assert format_quantity(value, "rad") == "-"
-    assert format_quantity(value, "m", style="table") == "-"
+    assert format_quantity(value, "m", style="compact") == "-"
 
 
 def test_no_other_module_defines_its_own_value_formatter():

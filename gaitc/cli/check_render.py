@@ -64,8 +64,8 @@ def render_findings(report: Report, console: Console | PlainConsole | None = Non
         columns = [Column("severity", label=""), *(Column(head) for head in ("code", "where", "time", "value",
                                                                              "limit", "message"))]
         rows = [[(c, _STYLE[f.severity]) for c in (f.severity, f.code, f.where, _time(f.time),
-                                                    format_quantity(f.value, f.unit, style="table"),
-                                                    format_quantity(f.limit, f.unit, style="table"),
+                                                    format_quantity(f.value, f.unit, style="compact"),
+                                                    format_quantity(f.limit, f.unit, style="compact"),
                                                     f.message)] for f in shown]
         show_table(_rich(console), "Findings", columns, rows, heading=(0, 1))
         if more > 0:

@@ -6,6 +6,7 @@ import click
 
 from gaitc.cli.common import GaitOptions, estimator_options, gait_options, profile_option
 from gaitc.cli.completion_cmd import gaits
+from gaitc.files.units import format_quantity
 
 
 def setup_for(gait: str, profile: str | None, gait_opts: GaitOptions, friction_model: str, window: float,
@@ -61,12 +62,6 @@ def _refuse_bad_options(gait_file, prof, rate, duration, located: dict, probe: d
     check_window(window, plan.duration)
 
 
-def _fmt_margin(m: float) -> str:
-    import math
-
-    return "-" if not math.isfinite(m) else f"{100 * m:.1f} %"
-
-
 def _fmt(x: float, spec: str = ".4g") -> str:
     import math
 
@@ -88,7 +83,8 @@ def table_rows(axes, rows, prof, joints: list[int]) -> tuple[list[str], list[lis
             continue
         verdict = "pass" if row.ok else "FAIL " + ", ".join(row.errors[:3]) + (" ..." if len(row.errors) > 3 else "")
         worst = "-" if row.worst_joint is None else names[row.worst_joint]
-        cells += [verdict, _fmt_margin(row.worst_margin), worst, _fmt(row.energy_per_distance),
+        margin = format_quantity(row.worst_margin, "%", style="compact")
+        cells += [verdict, margin, worst, _fmt(row.energy_per_distance),
                   _fmt(row.distance, ".3f")]
         cells += [_fmt(row.peak_torque[j], ".3f") for j in shown]
         out.append(cells)

@@ -7,6 +7,7 @@ import click
 
 from gaitc.cli.common import GaitOptions, estimator_options, gait_options, profile_option
 from gaitc.cli.completion_cmd import gaits
+from gaitc.files.units import format_quantity
 
 
 def _describe_row(row) -> str:
@@ -104,7 +105,7 @@ def _print(result, prof, written: str | None) -> None:
     names = [j.name for j in prof.joints]
     rows = []
     for v, row in zip([r.params[result.label] for r in result.scan], result.scan, strict=True):
-        margin = "-" if not math.isfinite(row.worst_margin) else f"{100 * row.worst_margin:.1f} %"
+        margin = format_quantity(row.worst_margin, "%", style="compact")
         speed = "-" if not math.isfinite(row.speed) else f"{row.speed * 100:.2f} cm/s"
         joint = "-" if row.worst_joint is None else names[row.worst_joint]
         rows.append([_fmt(result, v), _describe_row(row), margin, joint, speed])
@@ -117,8 +118,9 @@ def _print(result, prof, written: str | None) -> None:
                    f"the closest, {_fmt(result, closest.params[result.label])}, {_describe_row(closest)}", err=True)
         return
     row = result.row
+    worst = names[row.worst_joint] if row.worst_joint is not None else "-"
     lines = [f"{result.label} = {_fmt(result, result.value)}: passes every check, worst torque margin "
-             f"{100 * row.worst_margin:.1f} % ({names[row.worst_joint] if row.worst_joint is not None else '-'}), "
+             f"{format_quantity(row.worst_margin, '%', style='compact')} ({worst}), "
              f"speed {row.speed * 100:.2f} cm/s, E {row.energy_per_distance:.4g} J/m"]
     low, high = result.passes
     lines.append(f"passes from {_fmt(result, low)} to {_fmt(result, high)} "
@@ -191,15 +193,16 @@ def _write_tuned(gait: str, output: str, result, setup, profile: str | None, rat
     if profile:
         overrides["profile"] = profile
     if rate is not None:
-        overrides["rate"] = f"{rate:.9g} Hz"
+        overrides["rate"] = format_quantity(rate, "Hz", digits=9)
     if duration is not None:
-        overrides["motion.duration"] = f"{duration:.9g} s"
+        overrides["motion.duration"] = format_quantity(duration, "s", digits=9)
         _fit_ramps(gait_file, prof, overrides)
     doc = tuned_document(gait_file, overrides)
     row = result.row
     header = (f"tuned by gaitc tune from {gait_file.path.name}: {result.label} = "
               f"{_fmt(result, result.value)} (goal {result.goal}; worst torque margin "
-              f"{100 * row.worst_margin:.1f} %, {setup.friction_model} friction, profile {prof.name})")
+              f"{format_quantity(row.worst_margin, '%', style='compact')}, {setup.friction_model} friction, "
+              f"profile {prof.name})")
     text = rewrite(gait_file.path.read_text(encoding="utf-8"), doc, header)
     try:
         tuned_doc = load_yaml_text(text, output)

@@ -135,15 +135,17 @@ def _a(dimension: str) -> str:
     return ("an " if name[0] in "aeiou" else "a ") + name
 
 
-def format_quantity(value: float | None, unit: str, *, style: Literal["text", "table"] = "text",
+def format_quantity(value: float | None, unit: str, *, style: Literal["text", "compact"] = "text",
                     digits: int = 4) -> str:
     """``value``, in the SI ``unit``, as people read it: the one formatter of values for messages and tables.
 
-    unit:   an SI unit name (``rad``, ``rad/s``, ``m``, ``N m``, ``B/s``, ``""`` for a plain number) or a
-            dimension of ``UNITS`` (``angle`` is ``rad``, ``number`` is ``""``)
+    unit:   an SI unit name (``rad``, ``rad/s``, ``m``, ``N m``, ``B/s``, ``""`` for a plain number), a
+            dimension of ``UNITS`` (``angle`` is ``rad``, ``number`` is ``""``), or ``%`` for a fraction
+            shown in percent (0.25 is ``25.0 %``)
     style:  ``text`` (messages): ``digits`` significant digits, angles and their rates in ``deg``;
-            ``table`` (table cells, compact): fixed decimals for the units people compare across rows
-            (angles 0.1°, angular rates 1°/s, lengths 0.1 mm, torques 0.001 N m), ``digits`` otherwise
+            ``compact`` (table cells, figures compared across lines): fixed decimals for the units people
+            compare (angles 0.1°, angular rates 1°/s, lengths 0.1 mm, torques 0.001 N m, percent 0.1 %),
+            ``digits`` significant digits otherwise
     None or a non-finite value is ``-``.
     """
     if value is None or not math.isfinite(value):
@@ -151,11 +153,13 @@ def format_quantity(value: float | None, unit: str, *, style: Literal["text", "t
     unit = SI_NAME.get(unit, unit)
     if unit == "rad" or unit.startswith("rad/"):
         degrees = math.degrees(value)
-        if style == "table":
+        if style == "compact":
             return f"{degrees:.1f}°" if unit == "rad" else f"{degrees:.0f}°/{unit[4:]}"
         return f"{degrees:.{digits}g} deg{unit[3:]}"
-    if style == "table" and unit == "m":
+    if unit == "%":
+        return f"{100 * value:.1f} %" if style == "compact" else f"{100 * value:.{digits}g} %"
+    if style == "compact" and unit == "m":
         return f"{value * 1000:.1f} mm"
-    if style == "table" and unit == "N m":
+    if style == "compact" and unit == "N m":
         return f"{value:.3f} N m"
     return f"{value:.{digits}g} {unit}".strip()
