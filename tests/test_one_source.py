@@ -4,11 +4,13 @@ wire protocols listed from the registry's table (issue 13 item 4)."""
 from __future__ import annotations
 
 import difflib
+import importlib.metadata
 import inspect
 import math
 import re
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -165,3 +167,30 @@ def test_listing_the_wire_protocols_imports_no_target():
     assert "maestro" in proc.stdout  # the help named the protocols
     targets = [m for m in modules if re.fullmatch(r"gaitc\.targets\.\w+", m)]
     assert targets == [], targets
+
+
+@dataclass(frozen=True)
+class _Item:
+    name: str
+    kind: str
+
+
+HOLDER: list = []  # the registry the plug-in module below registers into
+PLUGIN = ("import tests.test_one_source as t\n"
+          "t.HOLDER[0].register('gamma', t._Item('gamma', 'wire'))\n"
+          "t.HOLDER[0].register('delta', t._Item('delta', 'file'))\n")
+
+
+def test_a_plugin_wire_target_is_listed_with_the_built_in_ones(tmp_path, monkeypatch):
+    (tmp_path / "_wire_plugin.py").write_text(PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.delitem(sys.modules, "_wire_plugin", raising=False)
+    ep = importlib.metadata.EntryPoint("gamma", "_wire_plugin", "test.wire")
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda **kw: [ep] if kw.get("group") == "test.wire" else [])
+    reg: Registry[_Item] = Registry("target", {"alpha": ("_never_imported_a", "wire"),
+                                               "beta": ("_never_imported_b", "file")}, "test.wire", "TARGET")
+    monkeypatch.setattr(sys.modules[__name__], "HOLDER", [reg])
+    assert reg.names(kind="wire") == ["alpha", "gamma"]
+    assert reg.names(kind="file") == ["beta", "delta"]
+    assert "_never_imported_a" not in sys.modules and "_never_imported_b" not in sys.modules
