@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -101,11 +101,26 @@ class _PairState:
     low: np.ndarray  # m, height of the lowest other contact point above the line
 
 
+class _At(NamedTuple):
+    """``_PairState`` at one sample, in floats."""
+
+    gamma: float
+    height: float
+    foot: float
+    low: float
+
+    @property
+    def valid(self) -> bool:
+        """``_valid`` of it."""
+        return -_FOOT_TOL <= self.foot <= 1 + _FOOT_TOL and self.low >= -_LAND_TOL
+
+
 def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan_slope: float) -> _PairState:
     """The support pair(s) a -> b (material identities, scalars or (R,)) carried to ``rows`` (R,)."""
     R = rows.size
     if R == 1 and np.ndim(a) == 0 and np.ndim(b) == 0:
-        return _pair_state_at(frames, cog, int(a), int(b), int(rows[0]), tan_slope)
+        at = _pair_state_at(frames, cog, int(a), int(b), int(rows[0]), tan_slope)
+        return _PairState(np.array([at.gamma]), np.array([at.height]), np.array([at.foot]), np.array([at.low]))
     a = np.broadcast_to(np.asarray(a), (R,))
     b = np.broadcast_to(np.asarray(b), (R,))
     xa, za = frames.point(a, rows)
@@ -124,7 +139,7 @@ def _pair_state(frames: PlanarBody, cog: np.ndarray, a, b, rows: np.ndarray, tan
     return _PairState(g, hg, foot, z.min(axis=0))
 
 
-def _pair_state_at(frames: PlanarBody, cog: np.ndarray, a: int, b: int, t: int, tan_slope: float) -> _PairState:
+def _pair_state_at(frames: PlanarBody, cog: np.ndarray, a: int, b: int, t: int, tan_slope: float) -> _At:
     """``_pair_state`` at one sample, in scalars (the loop over a body's history calls it often)."""
     cx, cz = frames.corners_at(t)
     xa, za, xb, zb = float(cx[a]), float(cz[a]), float(cx[b]), float(cz[b])
@@ -136,7 +151,7 @@ def _pair_state_at(frames: PlanarBody, cog: np.ndarray, a: int, b: int, t: int, 
     hg = -(gx - xa) * s + (gz - za) * c
     z = (cz - za) * c - (cx - xa) * s
     z[a] = z[b] = np.inf
-    return _PairState(np.array([g]), np.array([hg]), np.array([(xg - hg * tan_slope) / length]), np.array([z.min()]))
+    return _At(g, hg, (xg - hg * tan_slope) / length, float(z.min()))
 
 
 #: how far (share of the pair's span) the CoG's foot may be outside a support pair and still count
@@ -195,7 +210,7 @@ def settle_planar(frames: PlanarBody, qs: PlanarRest, gravity: np.ndarray, inert
             continue
         carried = 0
         # the body's pair fails at t: a new point touches (hand-over) or the CoG leaves (fall)
-        foot = float(st.foot[0])
+        foot = st.foot
         if -_FOOT_TOL <= foot <= 1 + _FOOT_TOL:
             cur, t = walk.hand_over(cur, t, st)
             continue
@@ -223,47 +238,57 @@ class _Settling:
         self.tan_slope = math.tan(slope)
         self.M = float(frames.frames.masses.sum())
         self.changes = np.flatnonzero((qs.a[1:] != qs.a[:-1]) | (qs.b[1:] != qs.b[:-1])) + 1
+        self.qa, self.qb = qs.a.tolist(), qs.b.tolist()  # (the walk reads single samples: Python ints)
         # the previous quasi-static pair carried to every change, all at once
-        self.pre = _pair_state(frames, self.cog, qs.a[self.changes - 1], qs.b[self.changes - 1], self.changes,
-                               self.tan_slope)
-        self.pre_ok = _valid(self.pre)
-        self.at_change = {int(k): i for i, k in enumerate(self.changes)}
+        pre = _pair_state(frames, self.cog, qs.a[self.changes - 1], qs.b[self.changes - 1], self.changes,
+                          self.tan_slope)
+        self.pre = [_At(*v) for v in zip(pre.gamma.tolist(), pre.height.tolist(), pre.foot.tolist(),
+                                          pre.low.tolist(), strict=True)]
+        self.at_change = {k: i for i, k in enumerate(self.changes.tolist())}
+        self.change_list = self.changes.tolist()
         self.ci = 0  # the next change not yet passed
+        # samples the last fall from each (pair, pivot) took to land, the landing sample included:
+        # where the next one's landing is looked for first (a gait's falls repeat)
+        self.fall_took: dict[tuple[int, int, int], int] = {}
 
     def rocking(self) -> Rocking:
         return Rocking(self.gamma, self.height, self.boundary, self.falling, self.falls, self.a, self.b)
 
     def qpair(self, k: int) -> tuple[int, int]:
         """The quasi-static rest's support pair at sample k."""
-        return int(self.qs.a[k]), int(self.qs.b[k])
+        return self.qa[k], self.qb[k]
 
     def pair_state(self, pair: tuple[int, int], rows: np.ndarray) -> _PairState:
         return _pair_state(self.frames, self.cog, pair[0], pair[1], rows, self.tan_slope)
 
+    def pair_at(self, pair: tuple[int, int], t: int) -> _At:
+        return _pair_state_at(self.frames, self.cog, pair[0], pair[1], t, self.tan_slope)
+
     def write(self, rows: np.ndarray, pair: tuple[int, int], st: _PairState) -> None:
         self.gamma[rows], self.height[rows], self.a[rows], self.b[rows] = st.gamma, st.height, pair[0], pair[1]
 
+    def write_at(self, t: int, pair: tuple[int, int], st: _At) -> None:
+        self.gamma[t], self.height[t], self.a[t], self.b[t] = st.gamma, st.height, pair[0], pair[1]
+
     def next_change(self, t: int) -> int:
         """The first change of the quasi-static pair after sample t (the end: none left)."""
-        changes = self.changes
-        while self.ci < changes.size and changes[self.ci] <= t:
+        changes = self.change_list
+        while self.ci < len(changes) and changes[self.ci] <= t:
             self.ci += 1
-        return int(changes[self.ci]) if self.ci < changes.size else self.frames.samples
+        return changes[self.ci] if self.ci < len(changes) else self.frames.samples
 
-    def check(self, cur: tuple[int, int], t: int) -> tuple[_PairState, bool]:
+    def check(self, cur: tuple[int, int], t: int) -> tuple[_At, bool]:
         """The pair ``cur`` carried to sample t and whether the body can rest on it there (the
         changes' states were found at once: taken from there when they fit)."""
         i = self.at_change.get(t)
-        if i is not None and cur == self.qpair(t - 1):
-            return _take(self.pre, slice(i, i + 1)), bool(self.pre_ok[i])
-        st = self.pair_state(cur, np.array([t]))
-        return st, bool(_valid(st)[0])
+        st = self.pre[i] if i is not None and cur == self.qpair(t - 1) else self.pair_at(cur, t)
+        return st, st.valid
 
-    def carry(self, cur: tuple[int, int], t: int, st: _PairState, carried: int) -> int:
+    def carry(self, cur: tuple[int, int], t: int, st: _At, carried: int) -> int:
         """Keep the body on ``cur`` from sample t (valid there, ``st``) while it stays valid and
         the quasi-static rest is elsewhere; returns the first sample not carried. Most carries end
         within a sample or two: blocks of samples only from the third on."""
-        self.gamma[t], self.height[t], self.a[t], self.b[t] = st.gamma[0], st.height[0], cur[0], cur[1]
+        self.write_at(t, cur, st)
         if carried <= 2:
             return t + 1
         qs, T, block = self.qs, self.frames.samples, self.block
@@ -280,16 +305,16 @@ class _Settling:
                 break
         return stop
 
-    def hand_over(self, cur: tuple[int, int], t: int, st: _PairState) -> tuple[tuple[int, int], int]:
+    def hand_over(self, cur: tuple[int, int], t: int, st: _At) -> tuple[tuple[int, int], int]:
         """The CoG's foot is still over ``cur`` but a new point touches at t: the pair the body
         goes on with (the quasi-static one if its floor is close, else the bridge under the foot)
         and the next sample to examine -- after the rock over the new point where it strikes the
         floor hard enough to lift the pair's other point (``_rock``)."""
-        new = self.qpair(t) if abs(float(_wrap(self.gamma[t] - st.gamma[0]))) < 0.02 else \
-            _bridge_at(self.frames, self.cog, float(st.gamma[0]), t, self.tan_slope)
+        new = self.qpair(t) if abs(float(_wrap(self.gamma[t] - st.gamma))) < 0.02 else \
+            _bridge_at(self.frames, self.cog, st.gamma, t, self.tan_slope)
         self.boundary[t] = True
         if new != self.qpair(t):
-            self.write(np.array([t]), new, self.pair_state(new, np.array([t])))
+            self.write_at(t, new, self.pair_at(new, t))
         rock = None if self.elastic is None else _rock(self.frames, cur, new, t, self.M, self.inertia_yy,
                                                        self.gravity, self.dt, self.elastic)
         if rock is None:
@@ -306,8 +331,11 @@ class _Settling:
         """The CoG's foot has left ``cur`` at sample t (``foot`` < 0: behind it): the fall over its
         end and the landing. Returns the pair after it and the next sample to examine."""
         pivot = cur[0] if foot < 0 else cur[1]
+        event = (cur[0], cur[1], pivot)
         fall, landed_pair = _fall(self.frames, cur, pivot, t, self.M, float(self.gravity[0]), float(self.gravity[1]),
-                                  self.inertia_yy, self.dt, self.gamma, self.height, self.tan_slope)
+                                  self.inertia_yy, self.dt, self.gamma, self.height, self.tan_slope, self.block,
+                                  first=self.fall_took.get(event, self.block))
+        self.fall_took[event] = fall.landed - fall.first + 1
         if fall.landed == fall.first:  # it lands at once: no fall, the next rest at once
             self.boundary[t] = True
             return self.qpair(t), t + 1
@@ -328,10 +356,10 @@ class _Settling:
         cur = self.qpair(j)
         if landed_pair is not None and landed_pair != cur:
             # where it landed, if that is a rest (else the rest the shape has by then)
-            st = self.pair_state(landed_pair, np.array([j]))
-            if _valid(st)[0]:
+            st = self.pair_at(landed_pair, j)
+            if st.valid:
                 cur = landed_pair
-                self.write(np.array([j]), cur, st)
+                self.write_at(j, cur, st)
         return cur, j + 1
 
 
@@ -428,8 +456,8 @@ class _Pivoting:
 
 def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float, g_along: float, g_up: float,
           inertia_yy: np.ndarray, dt: float, gamma: np.ndarray, height: np.ndarray,
-          tan_slope: float, block: int = 16,
-          start: tuple[float, float] | None = None) -> tuple[Fall, tuple[int, int] | None]:
+          tan_slope: float, block: int = 16, start: tuple[float, float] | None = None,
+          first: int = 16) -> tuple[Fall, tuple[int, int] | None]:
     """Simulate the fall of a body whose support pair ``old`` fails at sample k because the CoG's
     foot passed over ``pivot``; write the falling poses into ``gamma``/``height`` (samples k ..
     landed - 1). Returns the fall and the pair it landed on (None: it had not landed).
@@ -440,7 +468,8 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     is beyond it, the body rolls on over that one (a box tipping over its edge); when the CoG is
     between the two, it has landed. The geometry of a block of samples is taken at once, the
     rotation integrated through it (``_rotate_through``), then the block checked for a landing at
-    once (``_first_touch``, ``_roll_on``).
+    once (``_first_touch``, ``_roll_on``). ``first``: after how many samples a landing is expected
+    (the first block is integrated and checked that far first; the blocks stay the same).
     """
     T = frames.samples
     body = _Pivoting(frames, old, M, g_along, g_up, inertia_yy)
@@ -462,10 +491,15 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     landed_on = None
     j = k
     while j < last and landed_on is None:
-        rows = np.arange(j, min(last, j + block))
-        if ahead is not None:  # the first block (j = k): found with the start
-            (gc, rc, Ic), ahead = ahead, None
+        if ahead is not None:  # the first block (j = k): found with the start, in two parts
+            gc, rc, Ic = ahead
+            ahead = (gc[first:], rc[first:], Ic[first:]) if 0 < first < gc.size else None
+            if ahead is not None:
+                gc, rc, Ic = gc[:first], rc[:first], Ic[:first]
+            first = 0
+            rows = np.arange(j, j + gc.size)
         else:
+            rows = np.arange(j, min(last, j + block))
             gc, rc, Ic = body.geometry(rows, pivot)
         state, back, (phi, omega, prev, t_prev) = _rotate_through(body, gc, rc, Ic, rows, dt, sign,
                                                                   (phi, omega, prev, t_prev))
@@ -479,6 +513,7 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
                 pivot, landed_on, prev = _roll_on(body, pivot, row, (float(gd[f]), float(c[f]), float(s[f])),
                                                   z[:, f].copy(), rc[f], prev, tan_slope, gamma, height)
                 j = row if landed_on is not None else row + 1
+                ahead = None  # (a new pivot: its own geometry from there)
                 continue
         if back:
             landed_on = old
@@ -494,7 +529,7 @@ def _balance_point(body: _Pivoting, g2: np.ndarray, r2: np.ndarray, I2: np.ndarr
     (its acceleration about it) crosses zero between samples k - 1 and k (at k - 1 if it does not)."""
     l0 = body.accel(g2[0], r2[0, 0], r2[0, 1], I2[0])
     l1 = body.accel(g2[1], r2[1, 0], r2[1, 1], I2[1])
-    frac = float(np.clip(l0 / (l0 - l1), 0.0, 1.0)) if l0 * l1 < 0 else 0.0
+    frac = min(max(float(l0 / (l0 - l1)), 0.0), 1.0) if l0 * l1 < 0 else 0.0
     prev = (g2[0] + frac * (g2[1] - g2[0]), r2[0] + frac * (r2[1] - r2[0]), I2[0] + frac * (I2[1] - I2[0]))
     return (k - 1 + frac) * dt, prev
 
@@ -521,25 +556,31 @@ def _rotate_through(body: _Pivoting, gc: np.ndarray, rc: np.ndarray, Ic: np.ndar
         i0, i1 = float(prev[2]), il[m]
         dg, dx, dz, di = g1 - g0, x1 - x0, z1 - z0, i1 - i0
 
+        half = 0.5 * h
+        # (a step's end is the next one's start: i / n, the same number)
+        ga, ra0, ra1, Ia = g0, x0, z0, i0  # s = 0: 0 * d added, exact
         for i in range(n):  # RK4 on (phi, omega); ``accel`` written out, the geometry
             # interpolated across the sample
-            s0, sm, s1 = i / n, (i + 0.5) / n, (i + 1) / n
-            ga, ra0, ra1, Ia = g0 + s0 * dg, x0 + s0 * dx, z0 + s0 * dz, i0 + s0 * di
+            sm, s1 = (i + 0.5) / n, (i + 1) / n
             gm, rm0, rm1, Im = g0 + sm * dg, x0 + sm * dx, z0 + sm * dz, i0 + sm * di
             gb, rb0, rb1, Ib = g0 + s1 * dg, x0 + s1 * dx, z0 + s1 * dz, i0 + s1 * di
             c, s = cos(ga + phi), sin(ga + phi)
-            k1v, k1x = M * ((-ra0 * s + ra1 * c) * g_along - (ra0 * c + ra1 * s) * g_up) / Ia, omega
-            p = phi + 0.5 * h * k1x
+            k1v = M * ((-ra0 * s + ra1 * c) * g_along - (ra0 * c + ra1 * s) * g_up) / Ia
+            p = phi + half * omega
             c, s = cos(gm + p), sin(gm + p)
-            k2v, k2x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k1v
-            p = phi + 0.5 * h * k2x
+            k2v = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im
+            k2x = omega + half * k1v
+            p = phi + half * k2x
             c, s = cos(gm + p), sin(gm + p)
-            k3v, k3x = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im, omega + 0.5 * h * k2v
+            k3v = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im
+            k3x = omega + half * k2v
             p = phi + h * k3x
             c, s = cos(gb + p), sin(gb + p)
-            k4v, k4x = M * ((-rb0 * s + rb1 * c) * g_along - (rb0 * c + rb1 * s) * g_up) / Ib, omega + h * k3v
-            phi += h * (k1x + 2 * k2x + 2 * k3x + k4x) / 6
+            k4v = M * ((-rb0 * s + rb1 * c) * g_along - (rb0 * c + rb1 * s) * g_up) / Ib
+            k4x = omega + h * k3v
+            phi += h * (omega + 2 * k2x + 2 * k3x + k4x) / 6
             omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
+            ga, ra0, ra1, Ia = gb, rb0, rb1, Ib
         prev, t_prev = (gl[m], rl[m], il[m]), int(rows[m]) * dt
         if sign * phi < 0:
             back = True
