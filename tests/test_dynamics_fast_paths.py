@@ -55,6 +55,16 @@ def test_unpack_bits_pads_beyond_the_set_bits():
     assert _col_bits(np.zeros((53, 2), dtype=bool)) is None
 
 
+@pytest.mark.parametrize("P", [1, 7, 8, 9, 16, 31, 52])
+def test_col_bits_sets_bit_p_where_row_p_is_set(P):
+    rng = np.random.default_rng(P)
+    mask = rng.random((P, 300)) < 0.4
+    mask[:, 0], mask[:, 1] = True, False  # every bit, none
+    want = [sum(1 << p for p in range(P) if mask[p, r]) for r in range(mask.shape[1])]
+    assert _col_bits(mask).tolist() == want
+    assert _col_bits(mask[:, ::2]).tolist() == want[::2]  # a strided view
+
+
 @pytest.mark.parametrize("R", [9, 200])  # (summed by cumsum, and a row at a time)
 @pytest.mark.parametrize("J", [0, 1, 15, 70])
 def test_suffix_stack_is_a_suffix_sum(J, R):

@@ -888,15 +888,28 @@ class _PlanarProblem:
         return _schur(Y, E0, E1, Xk, valid, two, e0, e1)
 
 
-#: powers of two: a column of up to 52 flags summed into one exactly representable number
-_POW2 = 2.0 ** np.arange(53)
+#: times a word of eight 0/1 bytes (little-endian): the eight flags as the bits of its top byte
+_GATHER = np.uint64(0x0102040810204080)
 
 
 def _col_bits(mask: np.ndarray) -> np.ndarray | None:
-    """(R,) uint64: bit p set where ``mask`` (P, R) is True in row p; None for P > 52."""
-    if mask.shape[0] > 52:
+    """(R,) uint64: bit p set where ``mask`` (P, R) is True in row p; None for P > 52 (the bits
+    are read back through float64, ``_unpack_bits``).
+
+    Each column's flags are laid out as bytes (0 or 1) in 64-bit words, eight to a word; a
+    multiplication gathers a word's eight into one byte (no carries: every product lands on a bit
+    of its own), and the bytes are or-ed into place."""
+    P, R = mask.shape
+    if P > 52:
         return None
-    return (_POW2[:mask.shape[0]] @ mask).astype(np.uint64)
+    words = max((P + 7) // 8, 1)
+    flags = np.zeros((R, 8 * words), dtype=np.uint8)
+    flags[:, :P] = mask.T
+    gathered = (flags.view(np.uint64) * _GATHER) >> np.uint64(56)  # (R, words)
+    bits = gathered[:, 0].copy()
+    for w in range(1, words):
+        bits |= gathered[:, w] << np.uint64(8 * w)
+    return bits
 
 
 def _unpack_bits(bits: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
