@@ -200,11 +200,12 @@ class _Problem:
         return G
 
 
-def _frame(Xa: np.ndarray, Ya: np.ndarray, valid: np.ndarray, planar: bool, tol: float):
+def _frame(Xa: np.ndarray, Ya: np.ndarray, valid: np.ndarray, planar: bool, tol: np.ndarray):
     """Per row: the constraint basis of the loaded points and how many constraints they can hold.
 
     Returns (u (R, 2), v (R, 2), rank (R,)): unit vectors in the floor plane (u along the points'
-    main direction) and 1 (a point), 2 (a line of points) or 3 (a polygon; planar: at most 2).
+    main direction) and 1 (a point), 2 (a line of points) or 3 (a polygon; planar: at most 2);
+    tol (R,) m: below this spread the points are one point, or in a line.
     """
     R = Xa.shape[0]
     cnt = np.maximum(valid.sum(axis=1), 1)
@@ -320,7 +321,8 @@ def _solve_sets(P: _Problem, r: np.ndarray, act: np.ndarray) -> tuple[np.ndarray
     Xa = np.take_along_axis(P.X[r], idx, axis=1) * valid
     Ya = np.take_along_axis(P.Y[r], idx, axis=1) * valid
     f = np.where(valid, np.take_along_axis(P.Z[r], idx, axis=1) + np.take_along_axis(P.sag0[r], idx, axis=1), 0.0)
-    span = max(float(np.abs(Xa).max()), float(np.abs(Ya).max()), 1e-3)
+    # (each set's own size: the rank of a set must not depend on the other sets solved with it)
+    span = np.maximum(np.maximum(np.abs(Xa).max(axis=1), np.abs(Ya).max(axis=1)), 1e-3)
     u, v, rank = _frame(Xa, Ya, valid, P.planar, 1e-9 * span)
     Xu = Xa * u[:, 0, None] + Ya * u[:, 1, None]
     Yv = Xa * v[:, 0, None] + Ya * v[:, 1, None]
@@ -407,7 +409,9 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
     be reached by the body's sag; active: (T, P) a first guess of the loaded points.
 
     The loaded sets by the primal-dual exchange (``_exchange``) at every instant at once; the
-    instants it does not settle are finished by ``_finish_primal``. Bodies of more than
+    instants it does not settle in ``iterations`` rounds, or that come back to a set they had in
+    the one-at-a-time rounds (a cycle), are finished by ``_finish_primal``. Each instant's course
+    is its own: none depends on the others solved with it. Bodies of more than
     ``ELASTIC_LINKS`` links share their load on the floor's springs alone here (the planar split
     has no such limit).
     """
@@ -430,11 +434,11 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
     loaded = target[:, 0] > 0
     unbalanced[~loaded] = -target[~loaded]
     todo = np.flatnonzero(loaded)
-    history: list[int] = []
+    seen: dict[int, set[bytes]] = {}  # the sets each instant had in the one-at-a-time rounds
+    cycling: list[int] = []  # instants whose one-at-a-time exchange came back to a set: it cycles
     for it in range(iterations):
-        history.append(todo.size)
-        if todo.size == 0 or (len(history) > 10 and history[-1] >= history[-10]):
-            break  # no longer settling: the primal method below finishes these
+        if todo.size == 0:
+            break
         A = active[todo]
         Nt, lam, unb = _solve_active(prob, todo, A)
         new = _exchange(prob, todo, A, Nt, lam, unb, cand[todo], it)
@@ -443,11 +447,31 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
         floor[todo] = lam
         unbalanced[todo] = unb
         active[todo] = new
+        if it >= _ONE_AT_A_TIME:
+            _cycles(seen, todo, new, done, cycling)
         todo = todo[~done]
+    todo = np.concatenate([todo, np.array(cycling, dtype=todo.dtype)]) if cycling else todo
     if todo.size:
         N[todo], floor[todo], unbalanced[todo] = _finish_primal(prob, todo, cand[todo])
     torque = prob.torque(N, np.arange(T)) if prob.chain is not None else None
     return Split(N, N > 0, unbalanced, floor, torque)
+
+
+#: from this round of ``split_normals``' exchange on, points move one at a time
+_ONE_AT_A_TIME = 12
+
+
+def _cycles(seen: dict[int, set[bytes]], todo: np.ndarray, new: np.ndarray, done: np.ndarray,
+            cycling: list[int]) -> None:
+    """The instants ``todo`` whose next set ``new`` (R, P) is one they had before in the
+    one-at-a-time rounds (``seen``, updated): they would cycle; marked ``done`` and listed in
+    ``cycling`` (in place), for the primal method."""
+    for i in np.flatnonzero(~done).tolist():
+        key, sets = np.packbits(new[i]).tobytes(), seen.setdefault(int(todo[i]), set())
+        if key in sets:
+            cycling.append(int(todo[i]))
+            done[i] = True
+        sets.add(key)
 
 
 def _exchange(P: _Problem, rows: np.ndarray, A: np.ndarray, Nt: np.ndarray, lam: np.ndarray, unb: np.ndarray,
@@ -465,7 +489,7 @@ def _exchange(P: _Problem, rows: np.ndarray, A: np.ndarray, Nt: np.ndarray, lam:
     if it >= 3:
         out = drop.any(axis=1)
         grow &= ~out[:, None]
-        if it >= 12:
+        if it >= _ONE_AT_A_TIME:
             rr = np.arange(rows.size)
             worst = np.where(drop, Nt, np.inf).argmin(axis=1)
             most = np.where(grow, gaps, np.inf).argmin(axis=1)
