@@ -616,7 +616,7 @@ def _planar_pass_b(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA,
     h = rest.h
     struck, bad = _struck(split.normal.T, rest.X.T, None, loads.Fz - loads_c.Fz,
                           (-h * (loads.Fx - loads_c.Fx) - (loads.dL - loads_c.dL))[:, None],
-                          _landed(split.normal.T, rest.events, imp.windows, robot.handover))
+                          _landed(split.normal.T, rest.events, imp.windows, robot.handover)[0])
     struck = np.ascontiguousarray(struck.T)
     if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
         struck[:, bad] = _planar_split_at(rest, robot, loads, split, bad).normal
@@ -1192,15 +1192,17 @@ def _spatial_pass_b(rest: _SpatialRest, robot: _Robot, env: Environment,
                     a: _SpatialPassA) -> tuple[Split, _SpatialLoads, list[list[Window]]]:
     """Pass B, warm-started: the kinks' impulses on the new supports; the elastic split takes the
     sustained load and the hand-overs (slow enough for the body to follow), an impact's impulse is
-    taken where the body rests (``_struck``)."""
+    taken where the floor is struck (``_strike``)."""
     windows = _windows(rest.events, rest.rock.supports, rest.ident, a.split.normal, robot,
                        corners=8 if boxed(rest.frames) else 0)
     calm = [[w for w in parts if w.start < k2] for parts, (_, k2) in zip(windows, rest.events, strict=True)]
     loads_c = _spatial_loads(rest, robot, env, a.world, a.psi, calm)
     split = _spatial_split(rest, robot, a.world, loads_c, a.split.active)
     loads = _spatial_loads(rest, robot, env, a.world, a.psi, windows)
-    struck, bad = _struck(split.normal, rest.X, rest.Y, loads.force[:, 2] - loads_c.force[:, 2],
-                          loads.moment - loads_c.moment, _landed(split.normal, rest.events, windows, robot.handover))
+    struck, bad = _strike(split.normal, rest.X, rest.Y, loads.force[:, 2] - loads_c.force[:, 2],
+                          loads.moment - loads_c.moment,
+                          _landed(split.normal, rest.events, windows, robot.handover, rest.ident, rest.rock.supports),
+                          _landed(split.normal, rest.events, windows, robot.handover)[0])
     if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
         struck[bad] = _spatial_split_at(rest, robot, a.world, loads, split, bad).normal
     return dataclasses.replace(split, normal=struck), loads, windows
@@ -1251,20 +1253,65 @@ def _spatial(env: Environment, model: str, robot: _Robot) -> _Outcome:
 
 
 def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[list[Window]],
-            settle: int) -> np.ndarray:
+            settle: int, ident: np.ndarray | None = None,
+            supports: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
     """(T, P) the sustained normal forces ``normal`` (T, P) with, on the samples an impact is
     delivered over, their mean over the body's elastic time ``settle`` (samples) from the kink on:
-    the supports the body comes to rest on after the landing, in their shares."""
+    the supports the body comes to rest on after the landing, in their shares; and the points the
+    landing lifts off on those samples ((T, P) bool; None without ``ident``, or where none is).
+
+    With ``ident`` (T, P) (the candidate points' material identities) and ``supports`` (T, S) (the
+    rest's supports before and after each kink, -1: none), only the points that land -- those that
+    were not supports just before the kink -- are struck: they meet the floor moving toward it. The
+    points the body rested on are not moving into it, and the floor cannot pull: for the impact's
+    duration they are lifted (MuJoCo: flapping's middle links, its old supports, carry nothing for
+    ~15 ms while its ends land and the body arches up off them). Where none of the points the body
+    rests on after the kink is new, nothing is lifted.
+    """
     T = normal.shape[0]
     out = normal
-    for (_, k2), parts in zip(events, windows, strict=True):
+    lifted = None
+    for (k1, k2), parts in zip(events, windows, strict=True):
         for w in parts:
             if w.start >= k2 and w.share > 0:
                 if out is normal:
                     out = normal.copy()
                 w0, w1 = min(max(int(w.start), 0), T - 1), min(max(int(w.stop), int(w.start) + 1), T)
-                out[w0:w1] = normal[k2:min(k2 + max(settle, 1), T)].mean(axis=0)
-    return out
+                after = normal[k2:min(k2 + max(settle, 1), T)]
+                if ident is not None and supports is not None:
+                    old = supports[max(k1 - 1, 0)]
+                    old = old[old >= 0]
+                    lands = after * ~np.isin(ident[k2:k2 + after.shape[0]], old)
+                    if lands.sum() > 0:
+                        if lifted is None:
+                            lifted = np.zeros(normal.shape, dtype=bool)
+                        lifted[w0:w1] = np.isin(ident[w0:w1], old)
+                        after = lands
+                out[w0:w1] = after.mean(axis=0)
+    return out, lifted
+
+
+def _strike(normal: np.ndarray, X: np.ndarray, Y: np.ndarray | None, load: np.ndarray, moment: np.ndarray,
+            landing: tuple[np.ndarray, np.ndarray | None], rested: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``_struck`` for impacts that land on new points: ``landing`` = ``_landed(..., ident, supports)``
+    (the points that land in their shares, the points lifted). The lifted points' sustained load
+    moves onto the landing points with the impact's (the total and its moments unchanged). Rows
+    where the landing points cannot take it without pulling (too few, or all to one side of the
+    load) are struck where the body rests after the landing, ``rested`` (T, P), lifting nothing."""
+    pattern, lifted = landing
+    if lifted is None:
+        return _struck(normal, X, Y, load, moment, rested)
+    moved = np.where(lifted, normal, 0.0)
+    arms = [X] if Y is None else [X, Y]
+    carried = moment.copy()
+    carried[:, :len(arms)] += np.stack([(moved * a).sum(axis=1) for a in arms], axis=1)
+    out, bad = _struck(normal - moved, X, Y, load + moved.sum(axis=1), carried, pattern)
+    if bad.size:
+        again, worse = _struck(normal[bad], X[bad], None if Y is None else Y[bad], load[bad], moment[bad],
+                               rested[bad])
+        out[bad] = again
+        bad = bad[worse]
+    return out, bad
 
 
 def _struck(normal: np.ndarray, X: np.ndarray, Y: np.ndarray | None, load: np.ndarray, moment: np.ndarray,
