@@ -24,24 +24,16 @@ from gaitc.gait.compiler import compile_gait
 RATE = 40.0
 
 
-def _close(a, b, what: str, rtol: float = 1e-5, atol: float = 1e-12) -> None:
-    """Equal to the iterative solves' tolerance (their convergence test is 1e-10 of the load; the
-    spatial split and friction solves amplify that near singular support sets), relative to the
-    largest |value|. (A state carried wrongly across a seam differs by the load itself.)"""
+def _close(a, b, what: str, rtol: float = 1e-9, atol: float = 1e-12) -> None:
+    """Equal to rounding, relative to the largest |value| (the iterative solves converge to 1e-10
+    of the load, every instant on its own; a state carried wrongly across a seam differs by the
+    load itself)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     assert a.shape == b.shape, what
     assert np.array_equal(np.isfinite(a), np.isfinite(b)), what
     ok = np.isfinite(a)
     scale = float(np.abs(a[ok]).max(initial=0.0))
     assert np.all(np.abs(a[ok] - b[ok]) <= rtol * scale + atol), (what, float(np.abs(a[ok] - b[ok]).max()))
-
-
-# bar-crossing's spatial friction solve meets instants whose support set cannot take the yaw moment
-# asked of it (one support): the Newton iterate runs off along the free direction (twists of 1e10
-# m/s) and the forces there change by up to 0.1 N with a rounding-level change of the input (the
-# blocks' floor frames are turned by their heading at the block start). Blocked and unblocked runs
-# agree there no closer than two unblocked runs of inputs a rounding apart.
-_SENSITIVE = {"bar-crossing"}
 
 
 @pytest.fixture(scope="module")
@@ -55,27 +47,47 @@ def compiled():
     return get
 
 
-@pytest.mark.parametrize("gait", [pytest.param(g, marks=pytest.mark.xfail(strict=True, reason="rounding-sensitive "
-                                  "friction instants, see _SENSITIVE")) if g in _SENSITIVE else g
-                                  for g in builtin.names("gaits")])
-def test_blocked_estimate_equals_unblocked(gait: str, compiled) -> None:
-    traj, profile = compiled(gait)
-    env, _ = resolve_environment(traj)
-    whole = outcome(traj, profile, env)
-    for block, pad in ((97, 41), (230, 90)):
-        stats: dict = {}
-        part = blocked.blocked_outcome(traj, profile, env, block=block, pad=pad, stats=stats)
-        for name in ("torque", "torque_tail", "normal", "required", "slip", "cog", "pull"):
-            _close(getattr(whole, name), getattr(part, name), f"{gait} {block}: {name}")
-        # what the contact could not balance: noise about zero on most instants (under 1e-4 N, N m
-        # where the body weighs about 9 N)
-        _close(whole.residual, part.residual, f"{gait} {block}: residual", rtol=1e-3, atol=1e-4)
-        assert np.array_equal(whole.impact, part.impact)
-        assert stats["seams"] + stats["refused"] > 0  # it was cut
+SIZES = ((97, 41), (160, 64), (230, 90))
+
+
+@pytest.fixture(scope="module")
+def unblocked(compiled):
+    cache: dict = {}
+
+    def get(gait: str):
+        if gait not in cache:
+            traj, profile = compiled(gait)
+            env, _ = resolve_environment(traj)
+            cache[gait] = (traj, profile, env, outcome(traj, profile, env))
+        return cache[gait]
+    return get
+
+
+# bar-crossing's spatial normal split (normals.split_normals) jumps between loaded sets at two
+# instants of its roll (40 Hz, rows 985 and 989, pass A) for inputs a rounding apart (1e-16..1e-13:
+# a block's rest frame against the whole run's): 5 against 9 points, 4 against 6. Not a seam's
+# error: each row alone, from either input, gives the same two answers.
+_INPUT_SENSITIVE = {"bar-crossing"}
+
+
+@pytest.mark.parametrize("gait,block,pad", [
+    pytest.param(g, b, p, marks=pytest.mark.xfail(strict=True, reason="normals.split_normals: loaded set "
+                                                  "discontinuous in its input, see _INPUT_SENSITIVE"))
+    if g in _INPUT_SENSITIVE else (g, b, p) for g in builtin.names("gaits") for b, p in SIZES])
+def test_blocked_estimate_equals_unblocked(gait: str, block: int, pad: int, unblocked) -> None:
+    traj, profile, env, whole = unblocked(gait)
+    stats: dict = {}
+    part = blocked.blocked_outcome(traj, profile, env, block=block, pad=pad, stats=stats)
+    for name in ("torque", "torque_tail", "normal", "required", "slip", "cog", "pull"):
+        _close(getattr(whole, name), getattr(part, name), f"{gait} {block}: {name}")
+    # what the contact could not balance: noise about zero on most instants
+    _close(whole.residual, part.residual, f"{gait} {block}: residual", atol=1e-9)
+    assert np.array_equal(whole.impact, part.impact)
+    assert stats["seams"] > 0  # it was cut and joined
 
 
 @pytest.mark.parametrize("gait,profile", [("traveling-wave", "chen2007-planar"), ("sim16-wave", None),
-                                          ("bar-wave", None), ("flapping", None)])
+                                          ("bar-wave", None), ("flapping", None), ("sidewinding", None)])
 def test_seams_are_taken(gait: str, profile: str | None) -> None:
     """The blocks do join (not one block grown over the whole run), planar and spatial, both models."""
     traj, prof = compile_gait(gait, profile, rate=RATE)
@@ -160,3 +172,36 @@ def test_check_memory_grows_only_with_results(monkeypatch: pytest.MonkeyPatch) -
     (short, n_short), (long, n_long) = _check_peak(100.0), _check_peak(400.0)
     per_sample = (long - short) / (n_long - n_short)
     assert per_sample < 1500, per_sample
+
+
+def _sidewinding_blocked(duration: float):
+    """Sidewinding's blocked estimate over ``duration`` s: (peak bytes traced, trajectory, profile,
+    outcome, stats)."""
+    traj, profile = compile_gait("sidewinding", rate=RATE, duration=duration)
+    env, _ = resolve_environment(traj)
+    stats: dict = {}
+    tracemalloc.start()
+    try:
+        base = tracemalloc.get_traced_memory()[0]
+        out = blocked.blocked_outcome(traj, profile, env, block=160, pad=64, stats=stats)
+        return tracemalloc.get_traced_memory()[1] - base, traj, profile, out, stats
+    finally:
+        tracemalloc.stop()
+
+
+def test_long_sidewinding_is_checked_in_bounded_blocks():
+    """Sidewinding lies on its side: its rest depends on how it lay before (a block that put the body
+    down from straight above found another face for ~3 s), so its blocks never agreed and the
+    whole run was held in one block. Each block now starts from its predecessor's rest: the seams
+    are taken, no block grows, the memory per sample is that of the results kept, and the joined
+    estimate is the unblocked one to rounding."""
+    short, traj_s, _, _, stats_s = _sidewinding_blocked(40.0)
+    long, traj, profile, part, stats = _sidewinding_blocked(160.0)
+    for st in (stats_s, stats):
+        assert st["refused"] <= st["seams"] // 4 and st["largest"] <= 2 * 160, st
+    per_sample = (long - short) / (traj.samples - traj_s.samples)
+    assert per_sample < 1500, per_sample  # the unblocked estimate works in ~7 kB per sample
+    whole = outcome(traj, profile, resolve_environment(traj)[0])
+    for name in ("torque", "torque_tail", "normal", "required", "slip", "cog", "pull"):
+        _close(getattr(whole, name), getattr(part, name), f"sidewinding 160 s: {name}")
+    assert np.array_equal(whole.impact, part.impact)

@@ -11,7 +11,10 @@ earliest on a tie), the first contact.
 
 The estimator (``blocked_outcome``) carries state from sample to sample: the support pair the body
 rests on, a fall in progress, the travel catching up with its supports' grip, the windows over
-which a landing's impulse is spread (they look back and forward a few elastic times). Each block
+which a landing's impulse is spread (they look back and forward a few elastic times). A spatial
+body's rest is history-dependent (it may lie on either side; put down from straight above it
+could find another face for seconds), so each block starts from how its predecessor had the body
+lying at its first sample (``outcome(up=)``). Each block
 is computed with ``pad`` samples of its neighbours on either side, and a seam between two blocks
 is taken only where both computations agree over ``2 * check`` samples around it: there the
 later block's state has become the earlier one's (a deterministic sequence from the same state
@@ -139,32 +142,38 @@ def blocked_outcome(traj: Trajectory, profile: Profile, env, friction_model: str
 
     planar = planar_run(profile, traj)
 
-    def run(lo: int, hi: int):
+    def run(lo: int, hi: int, up: np.ndarray | None):
         piece = part(traj, lo, hi)
-        return lo, outcome(piece, profile, env, friction_model, link_frames(profile, piece.angles, planar))
+        return lo, outcome(piece, profile, env, friction_model, link_frames(profile, piece.angles, planar), up)
+
+    def lying(block, at: int) -> np.ndarray | None:
+        """How a block's body lies at sample ``at`` (where the next block starts from)."""
+        first, out = block
+        return None if out.up is None else out.up[at - first]
 
     join = _Joiner(T)
     stats = {} if stats is None else stats
     stats.update(seams=0, refused=0, largest=0)
-    start = 0
-    current = run(0, min(T, B + P))
+    start, start_up = 0, None  # the current block's first kept sample, how the body lies at its first
+    current = run(0, min(T, B + P), None)
     end = min(T, B)
     while end < T:
-        nxt = run(end - P, min(T, end + B + P))
+        nxt_up = lying(current, end - P)
+        nxt = run(end - P, min(T, end + B + P), nxt_up)
         if _agree(current, nxt, end - check, min(T, end + check)):
             join.add(start, end, current[1], current[0])
             stats["seams"] += 1
             stats["largest"] = max(stats["largest"], end - start)
-            start, current, end = end, nxt, min(T, end + B)
+            start, start_up, current, end = end, nxt_up, nxt, min(T, end + B)
             continue
         stats["refused"] += 1
         # no seam here: this block grows by one block and its end is tried again further on
         end = min(T, end + B)
         current = None  # (its memory back before the larger block is computed)
-        current = run(max(0, start - P), min(T, end + P))
+        current = run(max(0, start - P), min(T, end + P), start_up)
     # the last block runs to the end
     if current[0] + current[1].torque.shape[0] < T:
-        current = run(max(0, start - P), T)
+        current = run(max(0, start - P), T, start_up)
     join.add(start, T, current[1], current[0])
     stats["largest"] = max(stats["largest"], T - start)
     return join.result()

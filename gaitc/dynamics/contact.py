@@ -510,14 +510,17 @@ def _carry(W: np.ndarray, d0: np.ndarray, support: np.ndarray) -> tuple[np.ndarr
     return n, ok
 
 
-def rest_spatial(points: Points, cog: np.ndarray, block: int = 32) -> SpatialRest:
-    """The rigid rest of a spatial body at every instant (see the module notes)."""
+def rest_spatial(points: Points, cog: np.ndarray, block: int = 32, up: np.ndarray | None = None) -> SpatialRest:
+    """The rigid rest of a spatial body at every instant (see the module notes). up: (3,) the
+    floor normal (body frame) to roll to rest from at the first sample, where the body lay before
+    it (a part of a longer run); else it is put down from straight above."""
     T = points.x.shape[0]
     W = np.stack([points.x, points.y, points.z], axis=-1) - cog[:, None, :]
     down = np.zeros((T, 3))
     which = np.zeros(T, dtype=int)
     sets: list[np.ndarray] = []
-    rest_run(W, 0, np.array([0.0, 0.0, -1.0]), down, which, sets, block)
+    rest_run(W, 0, np.array([0.0, 0.0, -1.0]) if up is None else -np.asarray(up, dtype=float), down, which, sets,
+             block)
     height = np.einsum("tpi,ti->tp", W, down).max(axis=1)
     return SpatialRest(-down, height, sets, which)
 

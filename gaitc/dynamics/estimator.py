@@ -999,6 +999,7 @@ class _Outcome:
     deferred: Callable[[], tuple[np.ndarray, np.ndarray, Frames]]  # link_force, link_moment, world
     impact: np.ndarray  # (T,) bool: samples within a landing's transient (``_transients``)
     heading: np.ndarray | None = None  # (T,) rad, the floor frame's turn of the rest frame (spatial)
+    up: np.ndarray | None = None  # (T, 3) the floor's upward normal in the body frame (spatial)
 
 
 # ============================================================================ spatial bodies
@@ -1060,13 +1061,14 @@ class _SpatialRest:
         return self.frames.in_world(Rw, origin)
 
 
-def _spatial_rest(env: Environment, robot: _Robot) -> _SpatialRest:
+def _spatial_rest(env: Environment, robot: _Robot, up0: np.ndarray | None = None) -> _SpatialRest:
     """The rest a spatial body follows on the floor (``rock_spatial``: falls instead of jumps) and
-    its joints and candidate contact points in that rest's frame."""
+    its joints and candidate contact points in that rest's frame; up0: the floor normal it lay on
+    before the first sample (``outcome``)."""
     frames = robot.frames
     cog = frames.cog
     allpts = spatial_points(frames)
-    rest = rest_spatial(allpts, cog)
+    rest = rest_spatial(allpts, cog, up=up0)
     rock = rock_spatial(frames, allpts, rest, env.gravity, robot.inertia, robot.dt)
     up = rock.up
     chord = frames.p[:, 0] - frames.p[:, -1]
@@ -1240,12 +1242,12 @@ def _spatial_outcome(rest: _SpatialRest, robot: _Robot, env: Environment, model:
     moment_origin = ext_m + cross(np.broadcast_to(wcog[:, None, :], ext_f.shape), ext_f)
     normal = _to_links(split.normal, owner, partner, N)
     return _Outcome(both.torque, tail.torque, wcog, sol.required, sol.slip, pull, residual, normal,
-                    lambda: (ext_f, moment_origin, world), _transients(T, rest.events, windows), psi)
+                    lambda: (ext_f, moment_origin, world), _transients(T, rest.events, windows), psi, rest.rock.up)
 
 
-def _spatial(env: Environment, model: str, robot: _Robot) -> _Outcome:
+def _spatial(env: Environment, model: str, robot: _Robot, up0: np.ndarray | None = None) -> _Outcome:
     """The estimate of a body bending in both planes, in 3-D arrays."""
-    rest = _spatial_rest(env, robot)
+    rest = _spatial_rest(env, robot, up0)
     a = _spatial_pass_a(rest, robot, env, model)
     split, loads, windows = _spatial_pass_b(rest, robot, env, a)
     sup, sol = _spatial_friction(rest, robot, model, env.friction, split, loads, a.twist)
@@ -1413,8 +1415,10 @@ Outcome = _Outcome
 
 
 def outcome(traj: Trajectory, profile: Profile, env: Environment, friction_model: str = "stick",
-            frames: Frames | None = None) -> _Outcome:
-    """The per-sample results of ``estimate`` (torques, supports, the CoG's travel, transients)."""
+            frames: Frames | None = None, up: np.ndarray | None = None) -> _Outcome:
+    """The per-sample results of ``estimate`` (torques, supports, the CoG's travel, transients).
+    up: (3,) a spatial body's floor normal (body frame) before the first sample, where a part of a
+    longer run starts (that run's ``_Outcome.up`` there): the rest depends on how the body lay."""
     if not isinstance(env, Environment):
         raise InputError(f"environment must be an Environment, not {type(env).__name__}")
     if frames is None or frames.samples != traj.samples:
@@ -1423,7 +1427,7 @@ def outcome(traj: Trajectory, profile: Profile, env: Environment, friction_model
     robot = _robot(profile, frames, dt)
     if frames.pitch is not None:
         return _planar(env, friction_model, robot, frames.pitch)
-    return _spatial(env, friction_model, robot)
+    return _spatial(env, friction_model, robot, up)
 
 
 def figures(traj: Trajectory, env: Environment, model: str, window: float, out: _Outcome) -> TorqueEstimate:
