@@ -254,15 +254,27 @@ def build_mjcf(profile: Profile, settings: SimSettings, scene: Scene | None = No
     if len(scene.qpos0) != len(profile.joints):
         raise InputError(f"initial pose has {len(scene.qpos0)} angles, the profile "
                          f"{len(profile.joints)} joints")
-    kp, kv = joint_gains(profile, settings)
-    ranges = joint_ranges(profile)
-    gravity = gravity_vector(settings, slope, scene.uphill)
-
     root = ET.Element("mujoco", model=safe_name(profile.name or "robot", set()))
     root.append(ET.Comment(
         f" gaitc simulate: profile {profile.name} ({profile.digest or 'no digest'}); floor mu {friction:g}; "
         f"slope {math.degrees(slope):.2f} deg modelled by tilting gravity; link frames: x toward the head, "
         "y left, z up when flat; joint j at the head end of link j+1 "))
+    _add_options(root, settings, gravity_vector(settings, slope, scene.uphill), friction)
+    world = _add_world(root, scene)
+    used: set[str] = {"floor", "root", *(f"bar{i}" for i in range(len(scene.bars)))}
+    body_names = [safe_name(link.name or f"link{k}", used) for k, link in enumerate(profile.links)]
+    joint_names = [safe_name(joint.name or f"joint{j}", used) for j, joint in enumerate(profile.joints)]
+    _add_chain(world, profile, scene, body_names, joint_names)
+    _add_actuators(root, profile, settings, joint_names)
+    keyframe = ET.SubElement(root, "keyframe")
+    qpos = [*scene.root_pos, *scene.root_quat, *scene.qpos0]
+    ET.SubElement(keyframe, "key", name="start", qpos=_fmt(qpos), ctrl=_fmt(scene.qpos0))
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _add_options(root: ET.Element, settings: SimSettings, gravity: np.ndarray, friction: float) -> None:
+    """The compiler and solver options and the geoms' and joints' defaults (floor friction, contact softness)."""
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     ET.SubElement(root, "option", timestep=f"{settings.timestep:.12g}", integrator=settings.integrator,
                   solver=settings.solver, iterations=str(settings.iterations),
@@ -275,6 +287,9 @@ def build_mjcf(profile: Profile, settings: SimSettings, scene: Scene | None = No
     ET.SubElement(default, "joint", armature=f"{settings.armature:.12g}",
                   damping=f"{settings.joint_damping:.12g}")
 
+
+def _add_world(root: ET.Element, scene: Scene) -> ET.Element:
+    """The floor's texture, the light, the floor and the scene's bars; returns the worldbody."""
     asset = ET.SubElement(root, "asset")
     ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="256", height="256",
                   rgb1=".85 .85 .85", rgb2=".7 .7 .7")
@@ -288,10 +303,14 @@ def build_mjcf(profile: Profile, settings: SimSettings, scene: Scene | None = No
         ET.SubElement(world, "geom", name=f"bar{i}", type="box", pos=_fmt(placed.centre),
                       size=_fmt([placed.length / 2, placed.width / 2, placed.bar.height / 2]),
                       euler=_fmt([0.0, 0.0, yaw]), rgba=".6 .4 .2 1")
+    return world
 
-    used: set[str] = {"floor", "root", *(f"bar{i}" for i in range(len(scene.bars)))}
-    body_names = [safe_name(link.name or f"link{k}", used) for k, link in enumerate(profile.links)]
-    joint_names = [safe_name(joint.name or f"joint{j}", used) for j, joint in enumerate(profile.joints)]
+
+def _add_chain(world: ET.Element, profile: Profile, scene: Scene, body_names: list[str],
+               joint_names: list[str]) -> None:
+    """The links as nested bodies, head first (free root joint, then a hinge per joint), with their
+    inertia and box geoms."""
+    ranges = joint_ranges(profile)
     parent = world
     for k, link in enumerate(profile.links):
         attrs = {"name": body_names[k]}
@@ -315,6 +334,10 @@ def build_mjcf(profile: Profile, settings: SimSettings, scene: Scene | None = No
                       pos=_fmt(centre), mass="0", rgba=".2 .45 .8 1" if k else ".8 .3 .2 1")
         parent = body
 
+
+def _add_actuators(root: ET.Element, profile: Profile, settings: SimSettings, joint_names: list[str]) -> None:
+    """One position servo per joint: kp, kv from ``joint_gains``, force limited to its stall torque."""
+    kp, kv = joint_gains(profile, settings)
     actuators = ET.SubElement(root, "actuator")
     for j, joint in enumerate(profile.joints):
         stall = joint.servo.stall_torque
@@ -322,9 +345,3 @@ def build_mjcf(profile: Profile, settings: SimSettings, scene: Scene | None = No
                       gaintype="fixed", gainprm=f"{kp[j]:.12g}", biastype="affine",
                       biasprm=_fmt([0.0, -kp[j], -kv[j]]), forcelimited="true",
                       forcerange=_fmt([-stall, stall]))
-
-    keyframe = ET.SubElement(root, "keyframe")
-    qpos = [*scene.root_pos, *scene.root_quat, *scene.qpos0]
-    ET.SubElement(keyframe, "key", name="start", qpos=_fmt(qpos), ctrl=_fmt(scene.qpos0))
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode") + "\n"
