@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import click
 
 from gaitc.cli.common import GaitOptions, estimator_options, gait_options, profile_option
 from gaitc.cli.completion_cmd import gaits
 from gaitc.files.units import format_quantity
+
+if TYPE_CHECKING:
+    from gaitc.analysis.evaluate import Row, Setup
+    from gaitc.analysis.grid import Axis
+    from gaitc.types import Profile
 
 
 def setup_for(gait: str, profile: str | None, gait_opts: GaitOptions, friction_model: str, window: float,
@@ -151,25 +158,59 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
     the energy per distance (eq. 32) and each joint's sustained peak torque. The exit code is 0
     whether or not points fail the check (2 on bad input, 3 when --scheduler cannot be reached).
     """
-    import json
     from pathlib import Path
 
-    from gaitc.analysis import parse_joints
     from gaitc.analysis.grid import grid, parse_vary
-    from gaitc.analysis.runner import run_sweep
-    from gaitc.errors import InputError
 
-    if scheduler is not None:
-        from gaitc.analysis.cluster import parse_scheduler, require_distributed
-        from gaitc.errors import Location
-
-        scheduler = parse_scheduler(scheduler)
-        if jobs is not None:
-            raise InputError("sets local worker processes; with --scheduler the cluster's workers run the points "
-                             "(local:N for N processes here)", Location("--jobs"))
-        require_distributed()
+    scheduler = _check_scheduler(scheduler, jobs)
     axes = [parse_vary(v) for v in varies]
     count = len(grid(axes))
+    _check_outputs(axes, csv_path, plot_path)
+    setup, prof, joints = _setup(gait, profile, gait_opts, friction_model, window, axes, joint_text,
+                                 plot_path, count)
+    rows = _run(setup, axes, count, jobs, scheduler)
+    if csv_path:
+        from gaitc.files.fileio import write_atomic
+
+        write_atomic(csv_path, csv_text(axes, rows, prof).encode())
+    if plot_path:
+        from gaitc.plot.sweep import plot_sweep
+
+        plot_sweep(axes, rows, plot_path, joint_names=[j.name for j in prof.joints], joints=joints,
+                   title=f"{Path(setup.gait).stem} on {prof.name}, {friction_model} friction")
+    if as_json:
+        _print_json(axes, rows, prof, setup, friction_model, window)
+        return
+    from gaitc.cli.tables import print_table
+
+    columns, cells = table_rows(axes, rows, prof, joints)
+    if transpose:
+        columns, cells = transposed(columns, cells, len(axes))
+    passed = sum(1 for r in rows if r.ok)
+    print_table(f"sweep of {Path(setup.gait).stem} on {prof.name} ({friction_model} friction): "
+                f"{passed} of {len(rows)} points pass", columns, cells)
+
+
+def _check_scheduler(scheduler: str | None, jobs: int | None) -> str | None:
+    """The parsed --scheduler address (None: none given); --jobs with it is bad input, and so is a
+    missing cluster extra."""
+    if scheduler is None:
+        return None
+    from gaitc.analysis.cluster import parse_scheduler, require_distributed
+    from gaitc.errors import InputError, Location
+
+    scheduler = parse_scheduler(scheduler)
+    if jobs is not None:
+        raise InputError("sets local worker processes; with --scheduler the cluster's workers run the points "
+                         "(local:N for N processes here)", Location("--jobs"))
+    require_distributed()
+    return scheduler
+
+
+def _check_outputs(axes: list[Axis], csv_path: str | None, plot_path: str | None) -> None:
+    """Refuse unwritable --csv/--plot paths, a plot over more than two axes, or --plot without
+    matplotlib, before any point runs."""
+    from gaitc.errors import InputError
     from gaitc.files.fileio import check_output
 
     for path in (csv_path, plot_path):
@@ -181,6 +222,17 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         from gaitc.plot import require_matplotlib
 
         require_matplotlib()
+
+
+def _setup(gait: str, profile: str | None, gait_opts: GaitOptions, friction_model: str, window: float,
+           axes: list[Axis], joint_text: str | None, plot_path: str | None,
+           count: int) -> tuple[Setup, Profile, list[int]]:
+    """(Setup, Profile, --joints indices): a varied key may not also be fixed; a small one-axis plot
+    of chosen joints records their torque series."""
+    from gaitc.analysis import parse_joints
+    from gaitc.analysis.grid import grid
+    from gaitc.errors import InputError
+
     setup, prof = setup_for(gait, profile, gait_opts, friction_model, window, probe=grid(axes)[0])
     fixed = [a.key for a in axes if a.key in setup.base]
     if fixed:
@@ -190,6 +242,14 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         from dataclasses import replace
 
         setup = replace(setup, series=tuple(joints))
+    return setup, prof, joints
+
+
+def _run(setup: Setup, axes: list[Axis], count: int, jobs: int | None, scheduler: str | None) -> list[Row]:
+    """Every point's row, with a progress bar; a warning names how many could not be compiled."""
+    from pathlib import Path
+
+    from gaitc.analysis.runner import run_sweep
     from gaitc.cli.progress import ProgressBar
 
     with ProgressBar(f"sweep {Path(setup.gait).stem}", count) as bar:
@@ -199,31 +259,21 @@ def command(gait: str, varies: tuple[str, ...], profile: str | None, friction_mo
         from gaitc.cli.output import warn
 
         warn(f"{len(bad)} of {len(rows)} points could not be compiled (first: {bad[0].error})")
-    if csv_path:
-        from gaitc.files.fileio import write_atomic
+    return rows
 
-        write_atomic(csv_path, csv_text(axes, rows, prof).encode())
-    if plot_path:
-        from gaitc.plot.sweep import plot_sweep
 
-        plot_sweep(axes, rows, plot_path, joint_names=[j.name for j in prof.joints], joints=joints,
-                   title=f"{Path(setup.gait).stem} on {prof.name}, {friction_model} friction")
-    if as_json:
-        doc = {
-            "rows": [r.to_dict() for r in rows],
-            "axes": [{"key": a.key, "name": a.name, "dimension": a.dimension, "values": list(a.values)}
-                     for a in axes],
-            "joints": [{"name": j.name, "axis": j.axis, "torque_limit": j.servo.torque_limit} for j in prof.joints],
-            "settings": {"gait": Path(setup.gait).stem, "profile": prof.name, "friction_model": friction_model,
-                         "window": window, "set": {k: str(v) for k, v in setup.base.items()}},
-        }
-        click.echo(json.dumps(doc, indent=2, allow_nan=False))
-        return
-    from gaitc.cli.tables import print_table
+def _print_json(axes: list[Axis], rows: list[Row], prof: Profile, setup: Setup, friction_model: str,
+                window: float) -> None:
+    """The --json document: rows, axes, joints and the settings the sweep ran with."""
+    import json
+    from pathlib import Path
 
-    columns, cells = table_rows(axes, rows, prof, joints)
-    if transpose:
-        columns, cells = transposed(columns, cells, len(axes))
-    passed = sum(1 for r in rows if r.ok)
-    print_table(f"sweep of {Path(setup.gait).stem} on {prof.name} ({friction_model} friction): "
-                f"{passed} of {len(rows)} points pass", columns, cells)
+    doc = {
+        "rows": [r.to_dict() for r in rows],
+        "axes": [{"key": a.key, "name": a.name, "dimension": a.dimension, "values": list(a.values)}
+                 for a in axes],
+        "joints": [{"name": j.name, "axis": j.axis, "torque_limit": j.servo.torque_limit} for j in prof.joints],
+        "settings": {"gait": Path(setup.gait).stem, "profile": prof.name, "friction_model": friction_model,
+                     "window": window, "set": {k: str(v) for k, v in setup.base.items()}},
+    }
+    click.echo(json.dumps(doc, indent=2, allow_nan=False))
