@@ -5,10 +5,15 @@
                                              [--damping model|servo]
     python benchmarks/estimator_vs_mujoco.py --series "flapping #0"
     python benchmarks/estimator_vs_mujoco.py --variants "flapping #0"
+    python benchmarks/estimator_vs_mujoco.py --diagnostic [--cache DIR]
+    python benchmarks/estimator_vs_mujoco.py --stiffness "wave (planar) #107" [--cache DIR]
 
 ``--series CASE``: one matrix case step by step around its largest sustained peak (``series``);
 ``--variants CASE``: the case's MuJoCo side with its servo damping, contact softness and time step
-changed one at a time (``variants``).
+changed one at a time (``variants``). ``--diagnostic``: eight planar waves drawn like the matrix's
+from another seed (numbered #100-#107, half "diagnostic"; not part of the matrix), for finding what
+makes the estimator read low without looking at the held-out half; ``--stiffness CASE``: a case
+with its servos' yield at stall x0.25, x1 and x4 in both engines. CASE is a matrix or diagnostic case.
 ``--matrix``: the fidelity matrix of issue 12 (``MATRIX``, below): bodies and gaits the estimator
 was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 20 ms sustained
 peak), with the goal figures per case, per half and per gait family. ``--cache DIR`` keeps
@@ -114,6 +119,7 @@ FAMILIES = {
 }
 SECTIONS = {"flat 6x2": (0.06, 0.02), "4x4": (0.04, 0.04), "3.3x5.5": (0.033, 0.055), "tall 3x6": (0.03, 0.06)}
 SEED = 12
+DIAGNOSTIC_SEED, DIAGNOSTIC_FIRST = 777, 100  # the diagnostic cases: another draw, numbered from 100
 DURATION, RAMP, RATE = 8.0, 1.0, 100.0
 WITHIN, LOW, HIGH = 0.25, 0.9, 1.35  # the goal: joints within 25 %, the largest joint 0.9-1.35x
 STRENGTHS = (1.0, 2.5, 6.0)  # stall torque factors tried in turn (a saturating servo clamps the peak)
@@ -152,6 +158,8 @@ class Case:
 
     @property
     def half(self) -> str:
+        if self.number >= DIAGNOSTIC_FIRST:
+            return "diagnostic"
         return "tuning" if self.number % 2 == 0 else "held-out"
 
     @property
@@ -169,23 +177,42 @@ def _lhs(rng: np.random.Generator, n: int, d: int) -> np.ndarray:
     return u
 
 
+def _design(rng: np.random.Generator, family: str, n: int, first: int = 0) -> list[Case]:
+    """n cases of a family from a Latin hypercube drawn from ``rng``, numbered from ``first``."""
+    _, plane, _, _, amp, kr = FAMILIES[family]
+    names = list(SECTIONS)
+    u = _lhs(rng, n, 9)
+    cases = []
+    for i in range(n):
+        links = 8 + int(u[i, 0] * 25)  # 8 .. 32
+        if plane == "spatial":
+            links = min(links + 1 - links % 2, 31)  # an odd count: pitch/yaw joint pairs
+        per_plane = links if plane == "planar" else (links - 1) // 2
+        k_hi = min(kr[1], per_plane / 3)
+        cases.append(Case(
+            family, first + i, links, names[int(u[i, 1] * len(names))], (0.07, 0.1)[int(u[i, 2] * 2)],
+            float(0.5 * 6.0 ** u[i, 3]), float(0.25 * 20.0 ** u[i, 4]), float(amp[0] + (amp[1] - amp[0]) * u[i, 5]),
+            float(kr[0] + (k_hi - kr[0]) * u[i, 6]), float(0.5 * 4.0 ** u[i, 7]), float(0.1 + 0.7 * u[i, 8])))
+    return cases
+
+
 def matrix_cases() -> list[Case]:
     rng = np.random.default_rng(SEED)
-    cases = []
-    names = list(SECTIONS)
-    for family, (_, plane, n, _, amp, kr) in FAMILIES.items():
-        u = _lhs(rng, n, 9)
-        for i in range(n):
-            links = 8 + int(u[i, 0] * 25)  # 8 .. 32
-            if plane == "spatial":
-                links = min(links + 1 - links % 2, 31)  # an odd count: pitch/yaw joint pairs
-            per_plane = links if plane == "planar" else (links - 1) // 2
-            k_hi = min(kr[1], per_plane / 3)
-            cases.append(Case(
-                family, i, links, names[int(u[i, 1] * len(names))], (0.07, 0.1)[int(u[i, 2] * 2)],
-                float(0.5 * 6.0 ** u[i, 3]), float(0.25 * 20.0 ** u[i, 4]), float(amp[0] + (amp[1] - amp[0]) * u[i, 5]),
-                float(kr[0] + (k_hi - kr[0]) * u[i, 6]), float(0.5 * 4.0 ** u[i, 7]), float(0.1 + 0.7 * u[i, 8])))
-    return cases
+    return [case for family, spec in FAMILIES.items() for case in _design(rng, family, spec[2])]
+
+
+def diagnostic_cases() -> list[Case]:
+    """Planar traveling waves drawn like the matrix's from another seed, numbered from
+    ``DIAGNOSTIC_FIRST`` (``--diagnostic``): for finding what makes the estimator read low without
+    looking at the held-out half. Not part of the matrix or its summary."""
+    return _design(np.random.default_rng(DIAGNOSTIC_SEED), "wave (planar)", 8, DIAGNOSTIC_FIRST)
+
+
+def find_case(name: str) -> Case | None:
+    """A matrix or diagnostic case by its name, e.g. 'flapping #0', 'wave (planar) #101'."""
+    family, _, number = name.rpartition(" #")
+    return next((c for c in matrix_cases() + diagnostic_cases() if c.family == family and str(c.number) == number),
+                None)
 
 
 def matrix_profile(case: Case, strength: float = 1.0):
@@ -358,6 +385,40 @@ def matrix(quick: bool, half: str | None, cache: Path | None = None, damping: st
     print(f"\n(MuJoCo CPU {sum(o.seconds for o in done):.0f} s)")
 
 
+def _row(o: Outcome) -> str:
+    return (f"| {o.case.label} | {o.case.half} | {int(round(o.share * o.rated.sum()))} of {int(o.rated.sum())} | "
+            f"{o.largest:.2f} | {o.worst:.2f} | {o.simulated.max():.2f} | {o.stall:.1f} | {o.saturated} |")
+
+
+def diagnostic(cache: Path | None = None) -> None:
+    """``--diagnostic``: the diagnostic planar cases (``diagnostic_cases``), as the matrix prints
+    its rows; not part of the matrix or its summary."""
+    print("| case | half | within 25 % | largest joint | worst joint | MuJoCo peak N m | stall N m | sat. |\n"
+          "|---|---|---|---|---|---|---|---|")
+    for case in diagnostic_cases():
+        print(_row(run_case(case, cache)), flush=True)
+
+
+STIFFNESS = (0.25, 1.0, 4.0)  # factors on a case's servo yield at stall (both engines)
+
+
+def stiffness(name: str, cache: Path | None = None) -> None:
+    """``--stiffness CASE``: the case with its servos' yield at stall (``stall_deflection``) scaled
+    by each of ``STIFFNESS`` in both engines: how each one's largest joint follows the servos'
+    stiffness."""
+    case = find_case(name)
+    if case is None:
+        print(f"no case {name!r}; cases are named like 'wave (planar) #0' or 'wave (planar) #100'")
+        return
+    print(f"# {case.label}\n\n| servo yield at stall | MuJoCo largest joint N m | estimator's N m | "
+          "estimate / MuJoCo, largest | joints within 25 % |\n|---|---|---|---|---|")
+    for factor in STIFFNESS:
+        o = run_case(dataclasses.replace(case, deflection=case.deflection * factor), cache)
+        rated = int(o.rated.sum())
+        print(f"| {case.deflection * factor:.2f} deg (x{factor:g}) | {o.simulated.max():.2f} | "
+              f"{o.estimated.max():.2f} | {o.largest:.2f} | {int(round(o.share * rated))} of {rated} |", flush=True)
+
+
 def series(name: str, span: float = 0.06) -> None:
     """``--series "flapping #0"``: what happens at the case's largest sustained peak, step by step.
 
@@ -369,8 +430,7 @@ def series(name: str, span: float = 0.06) -> None:
     """
     from gaitc.sim import run as sim_run
 
-    family, _, number = name.rpartition(" #")
-    case = next((c for c in matrix_cases() if c.family == family and str(c.number) == number), None)
+    case = find_case(name)
     if case is None:
         print(f"no case {name!r}; cases are named like 'flapping #0' (families: {', '.join(FAMILIES)})")
         return
@@ -441,8 +501,7 @@ def variants(name: str) -> None:
     from gaitc.sim.mjcf import SimSettings, joint_gains
     from gaitc.sim.run import simulate
 
-    family, _, number = name.rpartition(" #")
-    case = next((c for c in matrix_cases() if c.family == family and str(c.number) == number), None)
+    case = find_case(name)
     if case is None:
         print(f"no case {name!r}; cases are named like 'flapping #0' (families: {', '.join(FAMILIES)})")
         return
@@ -474,6 +533,13 @@ def main() -> None:
         print("MuJoCo is not installed (pip install gaitc[sim]): nothing to compare against")
         return
     args = sys.argv[1:]
+    cache = Path(args[args.index("--cache") + 1]) if "--cache" in args else None
+    if "--diagnostic" in args:
+        diagnostic(cache)
+        return
+    if "--stiffness" in args:
+        stiffness(args[args.index("--stiffness") + 1], cache)
+        return
     if "--variants" in args:
         variants(args[args.index("--variants") + 1])
         return
@@ -482,7 +548,6 @@ def main() -> None:
         return
     if "--matrix" in args:
         half = args[args.index("--half") + 1] if "--half" in args else None
-        cache = Path(args[args.index("--cache") + 1]) if "--cache" in args else None
         damping = args[args.index("--damping") + 1] if "--damping" in args else "model"
         if damping not in DAMPINGS:
             print(f"--damping {damping!r}: expected one of {', '.join(DAMPINGS)}")

@@ -34,8 +34,8 @@ if TYPE_CHECKING:
 
 #: The estimator's measured accuracy where it reads low: the lowest ratio of its largest joint's
 #: sustained peak to MuJoCo's 20 ms-smoothed peak over both halves of the fidelity matrix
-#: (``benchmarks/estimator_vs_mujoco.py --matrix``, docs/dynamics.md: 0.65x tuning, 0.47x held-out).
-ESTIMATOR_LOWEST_RATIO = 0.47
+#: (``benchmarks/estimator_vs_mujoco.py --matrix``, docs/dynamics.md: 0.66x tuning, 0.51x held-out).
+ESTIMATOR_LOWEST_RATIO = 0.51
 #: A sustained peak that, read this share higher, would pass the limit may be over it in truth.
 ESTIMATOR_BAND = 1.0 / ESTIMATOR_LOWEST_RATIO - 1.0
 #: s: a load a servo carries for less than this is a spike (the saturation rule of ``gaitc simulate``)

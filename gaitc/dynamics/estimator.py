@@ -469,7 +469,9 @@ def _planar_rest(env: Environment, robot: _Robot, pitch: np.ndarray) -> _PlanarR
     gX, gZ = -env.g * math.sin(env.slope), -env.g * math.cos(env.slope)
     body = PlanarBody(frames)
     rest = rest_planar(body, env.slope)
-    rock = settle_planar(body, rest, np.array([gX, gZ]), robot.inertia[:, 1], robot.dt, env.slope)
+    # a landing rocks the body over the point it strikes where that outlasts the body's elastic time
+    rock = settle_planar(body, rest, np.array([gX, gZ]), robot.inertia[:, 1], robot.dt, env.slope,
+                         elastic=robot.handover * robot.dt)
     gamma = rock.gamma
     frame = _LineFrame(body.gx, body.gz, np.cos(gamma), np.sin(gamma), rock.height)
     com_x, com_z = frame.to_rest(body.cxT, body.czT)  # (N, T)

@@ -315,17 +315,31 @@ class _Settling:
         self.boundary[t] = True
         if new != self.qpair(t):
             self.write_at(t, new, self.pair_at(new, t))
-        rock = None if self.elastic is None else _rock(self.frames, cur, new, t, self.M, self.inertia_yy,
-                                                       self.gravity, self.dt, self.elastic)
+        struck = [p for p in new if p not in cur]
+        if self.elastic is None or len(struck) != 1:
+            return new, t + 1
+        Q, (ia, ib) = struck[0], cur
+        angles = tuple(_line_angle(self.frames, ia, ib, s) for s in (t - 2, t - 1, t))
+        rocked = self.rock(new, Q, ia, angles, t)
+        return (new, t + 1) if rocked is None else rocked
+
+    def rock(self, pair: tuple[int, int], Q: int, anchor: int, angles: tuple,
+             t: int) -> tuple[tuple[int, int], int] | None:
+        """The rock over Q of a body landing on ``pair`` at t (``_rock``) and where it lands: the
+        pair after it and the next sample to examine; None: it comes to rest on ``pair``."""
+        if self.elastic is None or t < 2:
+            return None
+        P = pair[0] if pair[1] == Q else pair[1]
+        rock = _rock(self.frames, anchor, Q, P, angles, t, self.M, self.inertia_yy, self.gravity, self.dt,
+                     self.elastic)
         if rock is None:
-            return new, t + 1
-        pivot, omega, frac = rock
-        fall, landed_pair = _fall(self.frames, new, pivot, t, self.M, float(self.gravity[0]), float(self.gravity[1]),
-                                  self.inertia_yy, self.dt, self.gamma, self.height, self.tan_slope,
-                                  start=(omega, frac))
+            return None
+        fall, landed_pair = _fall(self.frames, pair, Q, t, self.M, float(self.gravity[0]), float(self.gravity[1]),
+                                  self.inertia_yy, self.dt, self.gamma, self.height, self.tan_slope, self.block,
+                                  start=rock)
         if fall.landed == fall.first:  # back down within the sample
-            return new, t + 1
-        return self.landed(new, pivot, fall, landed_pair)
+            return None
+        return self.landed(pair, Q, fall, landed_pair)
 
     def tip(self, cur: tuple[int, int], t: int, foot: float) -> tuple[tuple[int, int], int]:
         """The CoG's foot has left ``cur`` at sample t (``foot`` < 0: behind it): the fall over its
@@ -338,7 +352,15 @@ class _Settling:
         self.fall_took[event] = fall.landed - fall.first + 1
         if fall.landed == fall.first:  # it lands at once: no fall, the next rest at once
             self.boundary[t] = True
-            return self.qpair(t), t + 1
+            new = self.qpair(t)
+            struck = [p for p in new if p not in cur]
+            if len(struck) == 1:  # struck at that point: it may rock over it
+                ia, ib = cur
+                angles = (_line_angle(self.frames, ia, ib, t - 2), _line_angle(self.frames, ia, ib, t - 1), None)
+                rocked = self.rock(new, struck[0], ia, angles, t)
+                if rocked is not None:
+                    return rocked
+            return new, t + 1
         return self.landed(cur, pivot, fall, landed_pair)
 
     def landed(self, cur: tuple[int, int], pivot: int, fall: Fall,
@@ -360,61 +382,78 @@ class _Settling:
             if st.valid:
                 cur = landed_pair
                 self.write_at(j, cur, st)
+        hit = None if landed_pair is None else landed_pair[0] if landed_pair[1] == pivot else landed_pair[1]
+        if hit is not None and hit != pivot and hit in cur:
+            # landed with the speed of the fall: it may rock over the point it landed on
+            rocked = self.rock(cur, hit, pivot, (float(self.gamma[j - 2]), float(self.gamma[j - 1]), None), j)
+            if rocked is not None:
+                return rocked
         return cur, j + 1
 
 
-def _rock(frames: PlanarBody, old: tuple[int, int], new: tuple[int, int], t: int, M: float,
-          inertia_yy: np.ndarray, gravity: np.ndarray, dt: float, elastic: float) -> tuple[int, float, float] | None:
-    """A landing that rocks the body over the point it lands on: (that point, the body's rate of
-    turn about it rad/s, where in the sample t - 1 .. t it strikes), or None where the body comes
-    to rest on the new pair ``new``.
+def _line_angle(frames: PlanarBody, a: int, b: int, s: int) -> float:
+    """The floor angle (body frame) of a pair a -> b resting on the floor at sample s."""
+    cx, cz = frames.cornerT_x, frames.cornerT_z
+    return math.atan2(cz[b, s] - cz[a, s], cx[b, s] - cx[a, s])
 
-    Between samples t - 1 and t the shape change brings a new point Q of ``new`` down onto the
-    floor while the body rests on ``old``. Struck at Q alone, the body keeps its angular momentum
+
+def _rock(frames: PlanarBody, anchor: int, Q: int, P: int, angles: tuple[float, float, float | None], t: int,
+          M: float, inertia_yy: np.ndarray, gravity: np.ndarray, dt: float,
+          elastic: float) -> tuple[float, float] | None:
+    """A landing that rocks the body over the point Q it lands on: (the body's rate of turn about
+    Q rad/s relative to the frame holding Q and P on the floor, where in the sample t - 1 .. t it
+    strikes), or None where the body comes to rest on Q and P.
+
+    The body reaches the floor with Q between samples t - 1 and t, moving as the material point
+    ``anchor`` on the floor and the floor angles ``angles`` (body frame) at t - 2, t - 1 and t
+    say (None at t: Q is known to land at t). Struck at Q alone, it keeps its angular momentum
     about Q (the rocking block): Q stops, and the body turns about it by ``M (r_G - r_Q) x v_Q /
-    I_Q`` more. Where that lifts the pair's other point P (the floor would have to pull there to
-    hold it down) the body pivots on Q, gravity turning it back, until it lands again -- unless the
-    rock would be over within the body's ``elastic`` time (s): then the servos' yield takes the
-    strike up (the body bends, P stays down), as a hand-over does.
+    I_Q`` more. Where that lifts P (the floor would have to pull there to hold it down) the body
+    pivots on Q, gravity turning it back, until it lands again -- unless the rock would be over
+    within the body's ``elastic`` time (s): then the servos' yield takes the strike up (the body
+    bends, P stays down), as a hand-over does.
     """
-    q = [p for p in new if p not in old]
-    if len(q) != 1:
+    if t < 2 or Q == P:
         return None
-    Q = q[0]
-    P = new[0] if new[1] == Q else new[1]
-    ia, ib = old
     cx, cz = frames.cornerT_x, frames.cornerT_z
     pos = []
-    for s in (max(t - 2, 0), t - 1, t):
-        g = math.atan2(cz[ib, s] - cz[ia, s], cx[ib, s] - cx[ia, s])
+    for s, g in zip((t - 2, t - 1, t), angles, strict=True):
+        if g is None:
+            continue
         c, si = math.cos(g), math.sin(g)
 
         def world(x: float, z: float, s=s, c=c, si=si) -> tuple[float, float]:
-            dx, dz = x - cx[ia, s], z - cz[ia, s]
+            dx, dz = x - cx[anchor, s], z - cz[anchor, s]
             return dx * c + dz * si, -dx * si + dz * c
 
         pos.append((world(cx[Q, s], cz[Q, s]), world(cx[P, s], cz[P, s]),
                     world(frames.gx[s], frames.gz[s])))
-    (qb, pb, _), (q0, p0, g0), (q1, _, _) = pos
-    if not (q0[1] >= -_LAND_TOL and q1[1] < -_LAND_TOL):
-        return None
-    # m/s in the frame of the old pair, over the sample before the strike
+    (qb, pb, _), (q0, p0, g0) = pos[0], pos[1]
+    if len(pos) == 3:  # Q reaches the floor within the sample t - 1 .. t
+        q1 = pos[2][0]
+        if not (q0[1] >= -_LAND_TOL and q1[1] < -_LAND_TOL):
+            return None
+        frac = q0[1] / (q0[1] - q1[1])
+    else:
+        frac = 1.0
+    # m/s in the frame of the support held before, over the sample before the strike
     vqx, vqz, vpz = (q0[0] - qb[0]) / dt, (q0[1] - qb[1]) / dt, (p0[1] - pb[1]) / dt
+    if vqz >= 0.0:
+        return None
     rx, rz = g0[0] - q0[0], g0[1] - q0[1]
-    d = frames.frames.masses
     lx = frames.cx[t - 1] - cx[Q, t - 1]
     lz = frames.cz[t - 1] - cz[Q, t - 1]
-    IQ = float((lx * lx + lz * lz) @ d + inertia_yy.sum())
+    IQ = float((lx * lx + lz * lz) @ frames.frames.masses + inertia_yy.sum())
     omega = M * (rz * vqx - rx * vqz) / IQ
     xp = p0[0] - q0[0]
     vp_after = vpz - vqz - omega * xp
     if vp_after <= 0.0 or abs(xp) < 1e-9:
         return None
-    omega0 = -vp_after / xp  # the turn relative to the pair's carried frame, which holds P down
+    omega0 = -vp_after / xp  # the turn relative to the frame holding Q and P down
     restoring = abs(M * (rz * float(gravity[0]) - rx * float(gravity[1])) / IQ)  # gravity's, about Q
     if 2.0 * abs(omega0) < restoring * elastic:  # back down within the elastic time
         return None
-    return Q, omega0, q0[1] / (q0[1] - q1[1])
+    return omega0, frac
 
 
 def _take(st: _PairState, sel) -> _PairState:
