@@ -144,10 +144,42 @@ def resolve(
     ``rate`` and ``duration`` (plain, or ``Given`` with the option that set them) are read like
     ``rate:`` and ``motion.duration`` written in the file; a sequence refuses ``duration``.
     """
-    extra = dict(overrides or {})
     is_sequence = "sequence" in gait.doc
-    early: list[InputError] = []
+    extra, early = _arguments(overrides, rate, duration, is_sequence)
+    doc = apply_overrides(gait.doc, extra) if extra else gait.doc
+    allowed = (*_TOP_KEYS, "sequence", "blend") if is_sequence else (*_TOP_KEYS, *_SEGMENT_KEYS)
+    top = Reader(doc, allowed)
+    top.errors.extend(early)
+    name = top.string("gait", required=True) or gait.path.stem
+    description = top.string("description", "") or ""
+    top.string("profile")
+    counter = top.string("counter_example")
+    rate_value = top.quantity("rate", "frequency", **limits.RATE)
+    env = limits.read_environment(top)
     notes: list[str] = []
+    segments: list[Segment] = []
+    blend = 0.0
+    if is_sequence:
+        blend = top.quantity("blend", "time", DEFAULT_BLEND, **limits.BLEND) or 0.0
+        segments = _sequence_segments(top, profile, gait.path, notes)
+    else:
+        seg = _segment(top, profile, name, notes)
+        if seg is not None:
+            segments.append(seg)
+    final_rate = rate_value or profile.controller.rate
+    top.raise_errors()
+    plan = Plan(name, description, tuple(segments), final_rate, blend, env, counter, str(gait.path), gait.digest,
+                is_sequence, notes=tuple(dict.fromkeys(notes)))
+    _refuse_oversize(plan, doc, profile, final_rate)
+    return plan
+
+
+def _arguments(overrides: dict[str, object] | None, rate: float | Given | None, duration: float | Given | None,
+               is_sequence: bool) -> tuple[dict[str, object], list[InputError]]:
+    """(the overrides with ``rate``/``duration`` as gait keys, the errors found already): an override of
+    the profile and a duration for a whole sequence are refused."""
+    extra = dict(overrides or {})
+    early: list[InputError] = []
     if "profile" in extra:  # the profile is chosen before the gait is read: an override would be ignored
         early.append(InputError("the robot is chosen with --profile (a gait file's `profile:` is its default)",
                                 given(extra.pop("profile"), "override profile").where))
@@ -159,57 +191,47 @@ def resolve(
                                     "motion.duration", given(duration, "duration (argument)").where))
         else:
             extra["motion.duration"] = given(duration, "duration (argument)")
-    doc = apply_overrides(gait.doc, extra) if extra else gait.doc
-    allowed = (*_TOP_KEYS, "sequence", "blend") if is_sequence else (*_TOP_KEYS, *_SEGMENT_KEYS)
-    top = Reader(doc, allowed)
-    top.errors.extend(early)
-    name = top.string("gait", required=True) or gait.path.stem
-    description = top.string("description", "") or ""
-    top.string("profile")
-    counter = top.string("counter_example")
-    rate_value = top.quantity("rate", "frequency", **limits.RATE)
-    env = limits.read_environment(top)
+    return extra, early
+
+
+def _sequence_segments(top: Reader, profile: Profile, path: Path, notes: list[str]) -> list[Segment]:
+    """A sequence's segments, each read on its own (its notes prefixed with its number and label);
+    a segment that is not read always leaves an error."""
     segments: list[Segment] = []
-    blend = 0.0
-    if is_sequence:
-        blend = top.quantity("blend", "time", DEFAULT_BLEND, **limits.BLEND) or 0.0
-        seq = top.sequence("sequence", required=True)
-        if seq is not None and not seq:
-            top.error("a sequence needs at least one segment", "sequence")
-        items = seq if seq is not None else Sequence()
-        for i, item in enumerate(items):
-            before = len(top.errors)
-            seg_doc = _segment_doc(top, item, items.where(i), gait.path)
-            seg = None
-            if seg_doc is not None and "sequence" in seg_doc:
-                top.error(_MISPLACED["sequence"], where=seg_doc.where("sequence"))
-            elif seg_doc is not None:
-                r = Reader(seg_doc, (*_SEGMENT_KEYS, "label", "profile"), top.errors, _MISPLACED)
-                _segment_profile(r, profile, gait.path)
-                told = len(notes)
-                seg = _segment(r, profile, f"segment {i + 1}", notes)
-                notes[told:] = [f"segment {i + 1} ({seg_doc.get('label', 'inline')}): {n}" for n in notes[told:]]
-            if seg is not None:
-                segments.append(seg)
-            elif len(top.errors) == before:  # pragma: no cover - a segment is never dropped in silence
-                raise RuntimeError(f"segment {i + 1} of {gait.path} was not read and no error says why")
-    else:
-        seg = _segment(top, profile, name, notes)
+    seq = top.sequence("sequence", required=True)
+    if seq is not None and not seq:
+        top.error("a sequence needs at least one segment", "sequence")
+    items = seq if seq is not None else Sequence()
+    for i, item in enumerate(items):
+        before = len(top.errors)
+        seg_doc = _segment_doc(top, item, items.where(i), path)
+        seg = None
+        if seg_doc is not None and "sequence" in seg_doc:
+            top.error(_MISPLACED["sequence"], where=seg_doc.where("sequence"))
+        elif seg_doc is not None:
+            r = Reader(seg_doc, (*_SEGMENT_KEYS, "label", "profile"), top.errors, _MISPLACED)
+            _segment_profile(r, profile, path)
+            told = len(notes)
+            seg = _segment(r, profile, f"segment {i + 1}", notes)
+            notes[told:] = [f"segment {i + 1} ({seg_doc.get('label', 'inline')}): {n}" for n in notes[told:]]
         if seg is not None:
             segments.append(seg)
-    final_rate = rate_value or profile.controller.rate
-    top.raise_errors()
-    plan = Plan(name, description, tuple(segments), final_rate, blend, env, counter, str(gait.path), gait.digest,
-                is_sequence, notes=tuple(dict.fromkeys(notes)))
-    samples = plan.duration * final_rate + 1  # in floats: 1e308 s must not overflow
+        elif len(top.errors) == before:  # pragma: no cover - a segment is never dropped in silence
+            raise RuntimeError(f"segment {i + 1} of {path} was not read and no error says why")
+    return segments
+
+
+def _refuse_oversize(plan: Plan, doc: Mapping, profile: Profile, rate: float) -> None:
+    """Refuse a plan with more samples than the profile's limit, naming where its rate (or else its
+    duration) was given."""
+    samples = plan.duration * rate + 1  # in floats: 1e308 s must not overflow
     motion = doc.get("motion")
     if "rate" in doc:
         where = doc.where("rate")
     else:  # the duration, where it was given (the rate is the profile's)
-        where = (motion.where("duration") if isinstance(motion, Mapping) and not is_sequence
-                 else doc.where("sequence" if is_sequence else "motion"))
-    limits.refuse_oversize(samples, profile, where, f"{plan.duration:.6g} s at {final_rate:.6g} Hz", final_rate)
-    return plan
+        where = (motion.where("duration") if isinstance(motion, Mapping) and not plan.is_sequence
+                 else doc.where("sequence" if plan.is_sequence else "motion"))
+    limits.refuse_oversize(samples, profile, where, f"{plan.duration:.6g} s at {rate:.6g} Hz", rate)
 
 
 # keys of the whole sequence that a segment may not hold, and why
