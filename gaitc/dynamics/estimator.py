@@ -775,20 +775,19 @@ def _releases(events: list[tuple[int, int]], excess: np.ndarray, X: np.ndarray, 
     X, Z (P, T) the candidate points in the rest frame; rx, rz (N, T) link centres about the
     CoG; h (T,) the CoG's height.
     """
-    out = []
+    if not events:
+        return []
     N = m.size
-    for (_, k2), ex in zip(events, excess, strict=True):
-        ax, az, al = ex[:N] * m, ex[N:2 * N] * m, ex[2 * N:3 * N]
-        Fz = float(az.sum())
-        if Fz <= 0:
-            out.append(True)
-            continue
-        dL = float(rz[:, k2] @ ax - rx[:, k2] @ az + Iy @ al)
-        centre = (-h[k2] * float(ax.sum()) - dL) / Fz
-        z = Z[:, k2]
-        xs = X[z <= z.min() + reach, k2]
-        out.append(not (float(xs.min()) <= centre <= float(xs.max())))
-    return out
+    ks = np.array([k2 for _, k2 in events])
+    ax, az, al = excess[:, :N] * m, excess[:, N:2 * N] * m, excess[:, 2 * N:3 * N]  # all kinks at once
+    Fz = az.sum(axis=1)
+    dL = (rz[:, ks].T * ax).sum(axis=1) - (rx[:, ks].T * az).sum(axis=1) + al @ Iy
+    pushes = Fz > 0
+    centre = np.divide(-h[ks] * ax.sum(axis=1) - dL, Fz, out=np.zeros_like(Fz), where=pushes)
+    z, x = Z[:, ks], X[:, ks]  # (P, E)
+    near = z <= z.min(axis=0) + reach
+    within = (np.where(near, x, np.inf).min(axis=0) <= centre) & (centre <= np.where(near, x, -np.inf).max(axis=0))
+    return (~(pushes & within)).tolist()
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -1273,6 +1272,8 @@ def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[lis
     rests on after the kink is new, nothing is lifted.
     """
     T = normal.shape[0]
+    if ident is None or supports is None:
+        return _landed_rested(normal, events, windows, settle), None
     out = normal
     lifted = None
     for (k1, k2), parts in zip(events, windows, strict=True):
@@ -1293,6 +1294,41 @@ def _landed(normal: np.ndarray, events: list[tuple[int, int]], windows: list[lis
                         after = lands
                 out[w0:w1] = after.mean(axis=0)
     return out, lifted
+
+
+def _landed_rested(normal: np.ndarray, events: list[tuple[int, int]], windows: list[list[Window]],
+                   settle: int) -> np.ndarray:
+    """``_landed`` without identities: every impact window gets the mean of ``normal`` over the
+    ``settle`` samples from its kink on (all the full-length means gathered at once; where
+    windows overlap, the later one's, as a loop in event order would leave it)."""
+    T = normal.shape[0]
+    L = max(settle, 1)
+    ws = [(w0, w1, k2) for (_, k2), parts in zip(events, windows, strict=True) for w in parts
+          if w.start >= k2 and w.share > 0
+          for w0, w1 in [(min(max(int(w.start), 0), T - 1), min(max(int(w.stop), int(w.start) + 1), T))]]
+    if not ws:
+        return normal
+    which = np.full(T, -1)
+    for j, (w0, w1, _) in enumerate(ws):
+        which[w0:w1] = j
+    k2s = np.array([k2 for _, _, k2 in ws])
+    means = np.empty((len(ws), normal.shape[1]))
+    whole = np.flatnonzero(k2s + L <= T)
+    # summed in the order .mean(axis=0) of one window's rows sums them: along time where time is the
+    # contiguous axis (pairwise), else row after row
+    if normal.strides[0] < normal.strides[1]:
+        means[whole] = np.take(normal.T, k2s[whole, None] + np.arange(L), axis=1).sum(axis=-1).T / L
+    else:
+        total = normal[k2s[whole]]
+        for lag in range(1, L):
+            total += normal[k2s[whole] + lag]
+        means[whole] = total / L
+    for j in np.flatnonzero(k2s + L > T).tolist():  # a kink within the elastic time of the end
+        means[j] = normal[k2s[j]:T].mean(axis=0)
+    out = normal.copy()
+    at = np.flatnonzero(which >= 0)
+    out[at] = means[which[at]]
+    return out
 
 
 def _strike(normal: np.ndarray, X: np.ndarray, Y: np.ndarray | None, load: np.ndarray, moment: np.ndarray,
@@ -1318,6 +1354,35 @@ def _strike(normal: np.ndarray, X: np.ndarray, Y: np.ndarray | None, load: np.nd
     return out, bad
 
 
+def _gram_solve(G: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """(R, D) ``pinv(G, rcond=1e-9) @ rhs`` for symmetric positive semi-definite G (R, D, D), D 2 or
+    3: in closed form (Cramer's rule) where G is clearly of full rank (its smallest eigenvalue
+    over 1e-6 of its largest, bounded from det and trace), by the pseudo-inverse elsewhere."""
+    if G.shape[1] == 2:
+        a, b, d = G[:, 0, 0], G[:, 0, 1], G[:, 1, 1]
+        det = a * d - b * b
+        tr = a + d
+        full = det > 1e-6 * tr * tr  # lambda_min / lambda_max >= det / tr^2
+        inv = np.divide(1.0, det, out=np.zeros_like(det), where=full)
+        coef = np.stack([(d * rhs[:, 0] - b * rhs[:, 1]) * inv, (a * rhs[:, 1] - b * rhs[:, 0]) * inv], axis=1)
+    else:
+        a, b, c = G[:, 0, 0], G[:, 0, 1], G[:, 0, 2]
+        e, f, i = G[:, 1, 1], G[:, 1, 2], G[:, 2, 2]
+        A, B, C = e * i - f * f, c * f - b * i, b * f - c * e  # the adjugate's first row (and column)
+        E, F, I_ = a * i - c * c, b * c - a * f, a * e - b * b
+        det = a * A + b * B + c * C
+        tr = a + e + i
+        full = det > 1e-6 * tr * tr * tr  # lambda_min / lambda_max >= det / tr^3
+        inv = np.divide(1.0, det, out=np.zeros_like(det), where=full)
+        r0, r1, r2 = rhs[:, 0], rhs[:, 1], rhs[:, 2]
+        coef = np.stack([(A * r0 + B * r1 + C * r2) * inv, (B * r0 + E * r1 + F * r2) * inv,
+                         (C * r0 + F * r1 + I_ * r2) * inv], axis=1)
+    rest = np.flatnonzero(~full)
+    if rest.size:
+        coef[rest] = (np.linalg.pinv(G[rest], rcond=1e-9) @ rhs[rest, :, None])[..., 0]
+    return coef
+
+
 def _struck(normal: np.ndarray, X: np.ndarray, Y: np.ndarray | None, load: np.ndarray, moment: np.ndarray,
             pattern: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(T, P) normal forces with an impact's impulsive load (T,) N and moments (T, 2) (sum N X, sum N Y)
@@ -1339,7 +1404,7 @@ def _struck(normal: np.ndarray, X: np.ndarray, Y: np.ndarray | None, load: np.nd
     basis = np.stack(axes, axis=1)  # (R, 2 or 3, P)
     G = (n[:, None, :] * basis) @ np.swapaxes(basis, 1, 2)
     rhs = np.concatenate([load[rows, None], moment[rows, :basis.shape[1] - 1]], axis=1)
-    coef = (np.linalg.pinv(G, rcond=1e-9) @ rhs[..., None])[..., 0]
+    coef = _gram_solve(G, rhs)
     out = normal.copy()
     new = normal[rows] + n * (coef[:, :, None] * basis).sum(axis=1)
     residual = np.abs((G @ coef[..., None])[..., 0] - rhs).max(axis=1)
