@@ -144,7 +144,13 @@ def test_every_command_of_every_family_is_one_byte(family: str):
 def _closed_script(draw) -> str:
     """A script without subroutines whose blocks are all closed."""
     parts = []
+    previous = None
     for kind in draw(st.lists(st.sampled_from(["lits", "command", "loop", "if", "label"]), max_size=12)):
+        # two literal runs in a row are one run: with the next part's leading literal it stays
+        # within the Micro's 32 literals, so the script itself is valid
+        if kind == "lits" and previous == "lits":
+            continue
+        previous = kind
         if kind == "lits":
             parts.append(" ".join(map(str, draw(st.lists(st.integers(0, 65535), min_size=1, max_size=30)))))
         elif kind == "command":
