@@ -106,11 +106,8 @@ def run_checks(
     env, env_source = resolve_environment(traj, env)
     tick = progress or (lambda done, total: None)
     step = 1000  # one stage, in the ticks' unit; the torques are the fourth of four
-    motion, findings = check_limits(traj, profile)
+    peaks, findings = _limit_peaks(traj, profile)
     tick(step, 4 * step)
-    peaks = _MotionPeaks(motion.peak_speed(), motion.peak_accel(), motion.servo_angle.max(axis=0),
-                         motion.servo_angle.min(axis=0))
-    del motion  # (T, J) arrays x 3: their per-joint peaks are all the summaries need
     # the link frames are made a block of samples at a time (gaitc.check.blocked): the memory of a
     # long check is its trajectory and per-sample results, not its work; a short one (one block)
     # makes them once for the collisions and the torques
@@ -130,13 +127,35 @@ def run_checks(
     del frames
     tick(4 * step, 4 * step)
     findings += dynamic
-    required = (np.full(traj.samples, np.nan) if torques.required_friction is None
-                else np.asarray(torques.required_friction, dtype=float))
     reason = traj.meta.get("counter_example")
     if reason:
         findings.append(Finding("counter-example", "info", f"documented counter-example: {reason}"))
+    settings = _settings(traj, profile, env, env_source, friction_model, window, engine, purpose, target, torques)
+    return Report(
+        findings=sort_findings(findings),
+        joints=_summaries(traj, profile, peaks, torques),
+        energy_per_distance=float(torques.energy_per_distance),
+        distance=float(torques.distance),
+        required_friction=_required_friction(torques, traj.samples),
+        settings=settings,
+        clearance=clearance,
+    )
+
+
+def _limit_peaks(traj: Trajectory, profile: Profile) -> tuple[_MotionPeaks, list[Finding]]:
+    """The joint-limit findings and each joint's motion peaks (the (T, J) motion arrays are not kept:
+    their per-joint peaks are all the summaries need)."""
+    motion, findings = check_limits(traj, profile)
+    return _MotionPeaks(motion.peak_speed(), motion.peak_accel(), motion.servo_angle.max(axis=0),
+                        motion.servo_angle.min(axis=0)), findings
+
+
+def _settings(traj: Trajectory, profile: Profile, env: Environment, env_source: str, friction_model: str,
+              window: float, engine: str, purpose: Purpose, target: Target | str | None,
+              torques: JointTorques) -> dict:
+    """The report's ``settings``: what the check ran with (floor, models, engine, target, rate)."""
     wire = resolve_wire_target(profile, target)
-    settings = {
+    return {
         "gait": traj.provenance.gait, "profile": profile.name, "friction": env.friction,
         "friction_source": env_source, "slope": env.slope, "g": env.g, "friction_model": friction_model,
         "window": window, "engine": engine, "error_band": torques.band,
@@ -145,16 +164,14 @@ def run_checks(
         "line_protocol": None if wire is None else wire.name, "baud": profile.controller.baud,
         "rate": traj.rate, "samples": traj.samples, "duration": traj.duration,
     }
+
+
+def _required_friction(torques: JointTorques, samples: int) -> float:
+    """The highest friction coefficient any finite sample needs (NaN when none is known)."""
+    required = (np.full(samples, np.nan) if torques.required_friction is None
+                else np.asarray(torques.required_friction, dtype=float))
     finite = required[np.isfinite(required)]
-    return Report(
-        findings=sort_findings(findings),
-        joints=_summaries(traj, profile, peaks, torques),
-        energy_per_distance=float(torques.energy_per_distance),
-        distance=float(torques.distance),
-        required_friction=float(finite.max()) if finite.size else float("nan"),
-        settings=settings,
-        clearance=clearance,
-    )
+    return float(finite.max()) if finite.size else float("nan")
 
 
 @dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
