@@ -63,17 +63,7 @@ def unblocked(compiled):
     return get
 
 
-# bar-crossing's spatial normal split (normals.split_normals) jumps between loaded sets at two
-# instants of its roll (40 Hz, rows 985 and 989, pass A) for inputs a rounding apart (1e-16..1e-13:
-# a block's rest frame against the whole run's): 5 against 9 points, 4 against 6. Not a seam's
-# error: each row alone, from either input, gives the same two answers.
-_INPUT_SENSITIVE = {"bar-crossing"}
-
-
-@pytest.mark.parametrize("gait,block,pad", [
-    pytest.param(g, b, p, marks=pytest.mark.xfail(strict=True, reason="normals.split_normals: loaded set "
-                                                  "discontinuous in its input, see _INPUT_SENSITIVE"))
-    if g in _INPUT_SENSITIVE else (g, b, p) for g in builtin.names("gaits") for b, p in SIZES])
+@pytest.mark.parametrize("gait,block,pad", [(g, b, p) for g in builtin.names("gaits") for b, p in SIZES])
 def test_blocked_estimate_equals_unblocked(gait: str, block: int, pad: int, unblocked) -> None:
     traj, profile, env, whole = unblocked(gait)
     stats: dict = {}

@@ -28,7 +28,9 @@ force went negative out and points the sag pushes into the floor in. Most instan
 or two iterations; that exchange can cycle, so the planar split goes on from there with a primal
 active-set method (steps that keep every force >= 0, one point in or out per round: the energy
 falls every round). The general split finishes the instants still unsettled by a primal method
-on the bounds with the balance as a penalty, batched over those instants.
+on the bounds with the balance as a penalty, batched over those instants, and carries those on to
+the optimum by a primal active-set method with the balance held exactly (the penalty method, like
+the exchange, can stop at a set near but not at the optimum, and which one jumps with the input).
 When the required centre of pressure is outside every support's reach the body cannot be held
 (it tips): the supports give what they can and the rest is ``unbalanced``.
 """
@@ -410,10 +412,11 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
 
     The loaded sets by the primal-dual exchange (``_exchange``) at every instant at once; the
     instants it does not settle in ``iterations`` rounds, or that come back to a set they had in
-    the one-at-a-time rounds (a cycle), are finished by ``_finish_primal``. Each instant's course
-    is its own: none depends on the others solved with it. Bodies of more than
-    ``ELASTIC_LINKS`` links share their load on the floor's springs alone here (the planar split
-    has no such limit).
+    the one-at-a-time rounds (a cycle), are finished by ``_finish_primal`` and carried on to the
+    optimum by ``_optimum`` (the problem is strictly convex: one optimum, so nearby inputs give
+    nearby forces). Each instant's course is its own: none depends on the others solved with it.
+    Bodies of more than ``ELASTIC_LINKS`` links share their load on the floor's springs alone here
+    (the planar split has no such limit).
     """
     T, Pn = Z.shape
     m = 2 if planar else 3
@@ -452,7 +455,8 @@ def split_normals(X: np.ndarray, Y: np.ndarray, Z: np.ndarray, owner: np.ndarray
         todo = todo[~done]
     todo = np.concatenate([todo, np.array(cycling, dtype=todo.dtype)]) if cycling else todo
     if todo.size:
-        N[todo], floor[todo], unbalanced[todo] = _finish_primal(prob, todo, cand[todo])
+        first = _finish_primal(prob, todo, cand[todo])
+        N[todo], floor[todo], unbalanced[todo] = _optimum(prob, todo, cand[todo], *first)
     torque = prob.torque(N, np.arange(T)) if prob.chain is not None else None
     return Split(N, N > 0, unbalanced, floor, torque)
 
@@ -509,6 +513,60 @@ def _finish_primal(P: _Problem, rows: np.ndarray, cand: np.ndarray) -> tuple[np.
     Nt, lam, unb = _solve_active(P, rows, Np > 0)
     good = (Nt >= -1e-9 * P.target[rows, :1]).all(axis=1)
     return np.where(good[:, None], np.maximum(Nt, 0.0), Np), np.where(good[:, None], lam, 0.0), unb
+
+
+def _optimum(P: _Problem, rows: np.ndarray, cand: np.ndarray, N: np.ndarray, floor: np.ndarray, unb: np.ndarray,
+             rounds: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The primal method's answers (N, floor, unbalanced at ``rows``) carried on to the optimum
+    by a primal active-set method with the balance held exactly: solve on the loaded set; where a
+    force goes negative step back to the first one that reaches zero and unload it, else load the
+    candidate of most negative gap; until no force is negative and no gap (the KKT conditions).
+    The energy falls every round, so it cannot cycle, and the problem being strictly convex (the
+    floor's springs), the answer is its one optimum, not one of several sets the exchange or the
+    penalty method can stop at for inputs a rounding apart. Only balanced answers are carried
+    on, and only while every set on the way holds the whole balance (a set that drops a
+    constraint would give up the balance): an instant that stops on the way keeps the last set's
+    solution it had with no force negative (the steps between are not returned)."""
+    floor, unb = floor.copy(), unb.copy()
+    out, N = N.copy(), N.copy()  # the last solution of each instant at a set; where it steps
+    scale = 1.0 + np.abs(P.target[rows, :1])
+    live = np.flatnonzero((np.abs(unb) <= 1e-9 * scale).all(axis=1) & (N >= 0).all(axis=1) & (N > 0).any(axis=1))
+    A = N > 0
+    for _ in range(rounds):
+        if live.size == 0:
+            break
+        r = rows[live]
+        Nt, lam, un = _solve_active(P, r, A[live])
+        holds = (np.abs(un) <= 1e-9 * scale[live]).all(axis=1)
+        tol_n = 1e-12 * scale[live]
+        neg = A[live] & (Nt < -tol_n)
+        back = holds & neg.any(axis=1)
+        if back.any():  # step toward the set's solution until the first force reaches zero
+            b = live[back]
+            Nb, Tb, nb = N[b], Nt[back], neg[back]
+            ratio = np.where(nb, Nb / np.where(nb, Nb - Tb, 1.0), np.inf)
+            k = ratio.argmin(axis=1)
+            a = np.clip(ratio[np.arange(b.size), k], 0.0, 1.0)[:, None]
+            Nb = np.maximum(Nb + a * (Tb - Nb), 0.0)
+            Nb[np.arange(b.size), k] = 0.0
+            N[b] = Nb
+            A[b, k] = False
+        at = holds & ~neg.any(axis=1)
+        if at.any():
+            g = live[at]
+            Ng = np.maximum(Nt[at], 0.0)
+            N[g], out[g], floor[g], unb[g] = Ng, Ng, lam[at], un[at]
+            A[g] = Ng > 0
+            sag = P.sag(P.torque(Ng, rows[g]), rows[g]) if P.chain is not None else 0.0
+            lg = lam[at]
+            gaps = P.Z[rows[g]] + sag - (lg[:, :1] + lg[:, 1:2] * P.X[rows[g]] + lg[:, 2:3] * P.Y[rows[g]])
+            gaps = np.where(cand[g] & ~A[g], gaps, np.inf)
+            k = gaps.argmin(axis=1)
+            grow = gaps[np.arange(g.size), k] < -1e-12
+            A[g[grow], k[grow]] = True
+            at[np.flatnonzero(at)[~grow]] = False  # at the optimum
+        live = live[back | at]
+    return out, floor, unb
 
 
 def _primal(P: _Problem, rows: np.ndarray, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
