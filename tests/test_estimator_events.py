@@ -60,3 +60,21 @@ def test_releases_where_the_impulse_centre_lies_beyond_the_reachable_points():
         want.append(not (xs.min() <= centre <= xs.max()))
     assert est._releases(events, excess, X, Z, 0.01, rx, rz, h, m, Iy) == want
     assert True in want and False in want
+
+
+def test_deliver_adds_every_window_in_order_as_one_window_at_a_time():
+    from gaitc.dynamics.newton_euler import deliver
+
+    rng = np.random.default_rng(11)
+    T = 50
+    smooth, excess = rng.normal(size=(T, 3, 2)), rng.normal(size=(4, 3, 2))
+    windows = [[Window(5, 9, 0.4), Window(7, 20, 0.6, rng.random((3, 2)))], [Window(8, 8, 1.0)],
+               [Window(-3, 4, 0.5), Window(45, 80, 0.5)], []]  # overlapping, empty, clipped at both ends
+    want = smooth.copy()
+    for i, parts in enumerate(windows):
+        for w in parts:
+            w0 = min(max(w.start, 0), T - 1)
+            w1 = min(max(w.stop, w0 + 1), T)
+            want[w0:w1] += excess[i] * (w.share / (w1 - w0)) * (1.0 if w.weight is None else w.weight)
+    assert np.array_equal(deliver(smooth, excess, windows), want)
+    assert np.array_equal(deliver(smooth, excess, [[], []]), smooth)

@@ -201,14 +201,22 @@ def deliver(smooth: np.ndarray, excess: np.ndarray, windows: list[list[Window]])
     ``excess[i]`` delivered over its ``windows[i]`` (a new array)."""
     out = smooth.copy()
     T = out.shape[0]
-    for i, parts in enumerate(windows):
-        for w in parts:
-            w0 = min(max(int(w.start), 0), T - 1)
-            w1 = min(max(int(w.stop), w0 + 1), T)
-            if w.weight is not None:
-                out[w0:w1] += excess[i] * (w.share / (w1 - w0)) * w.weight
-            else:
-                out[w0:w1] += excess[i] * (w.share / (w1 - w0))
+    spans = [(i, w, min(max(int(w.start), 0), T - 1)) for i, parts in enumerate(windows) for w in parts]
+    if not spans:
+        return out
+    which = np.array([i for i, _, _ in spans])
+    w0 = np.array([a for _, _, a in spans])
+    w1 = np.array([min(max(int(w.stop), a + 1), T) for _, w, a in spans])
+    length = w1 - w0
+    rate = np.array([w.share for _, w, _ in spans]) / length
+    flat = out.reshape(T, -1)
+    values = excess.reshape(excess.shape[0], -1)[which] * rate[:, None]  # (W, C): each window's increment
+    weights = [(j, w.weight) for j, (_, w, _) in enumerate(spans) if w.weight is not None]
+    if weights:
+        values[[j for j, _ in weights]] *= np.array([np.ravel(weight) for _, weight in weights])
+    # every window's samples in window order: np.add.at adds in that order, as a loop over them would
+    rows = np.repeat(w0 - np.cumsum(length) + length, length) + np.arange(int(length.sum()))
+    np.add.at(flat, rows, np.repeat(values, length, axis=0))
     return out
 
 
