@@ -419,6 +419,16 @@ def stiffness(name: str, cache: Path | None = None) -> None:
               f"{o.estimated.max():.2f} | {o.largest:.2f} | {int(round(o.share * rated))} of {rated} |", flush=True)
 
 
+
+def _case_body(name: str):
+    """The matrix case called ``name`` with its profile and trajectory, or None (said on stdout)."""
+    case = find_case(name)
+    if case is None:
+        print(f"no case {name!r}; cases are named like 'flapping #0' (families: {', '.join(FAMILIES)})")
+        return None
+    profile = matrix_profile(case)
+    return case, profile, matrix_trajectory(case, profile)
+
 def series(name: str, span: float = 0.06) -> None:
     """``--series "flapping #0"``: what happens at the case's largest sustained peak, step by step.
 
@@ -430,12 +440,10 @@ def series(name: str, span: float = 0.06) -> None:
     """
     from gaitc.sim import run as sim_run
 
-    case = find_case(name)
-    if case is None:
-        print(f"no case {name!r}; cases are named like 'flapping #0' (families: {', '.join(FAMILIES)})")
+    found = _case_body(name)
+    if found is None:
         return
-    profile = matrix_profile(case)
-    traj = matrix_trajectory(case, profile)
+    case, profile, traj = found
     settings = _settings(profile)
     prep = sim_run.prepare(traj, profile, settings)
     model = sim_run._Model(profile, settings, prep.scene, prep.friction, prep.slope)
@@ -501,12 +509,10 @@ def variants(name: str) -> None:
     from gaitc.sim.mjcf import SimSettings, joint_gains
     from gaitc.sim.run import simulate
 
-    case = find_case(name)
-    if case is None:
-        print(f"no case {name!r}; cases are named like 'flapping #0' (families: {', '.join(FAMILIES)})")
+    found = _case_body(name)
+    if found is None:
         return
-    profile = matrix_profile(case)
-    traj = matrix_trajectory(case, profile)
+    case, profile, traj = found
     est = estimate(traj, profile, Environment.from_meta(traj.meta)).peak_torque
     print(f"# {case.label}\n\n| MuJoCo variant | largest joint N m | estimate / MuJoCo, largest | "
           "joints within 25 % | sat. |\n|---|---|---|---|---|")
