@@ -341,6 +341,8 @@ def test_a_terminated_write_removes_its_temporary_and_dies_by_the_signal(tmp_pat
     child = subprocess.run(
         [sys.executable, "-c",
          "import os, signal, time\n"
+         # the default disposition whoever started the tests (nohup ignores SIGHUP for its children)
+         f"signal.signal(signal.{signame}, signal.SIG_DFL)\n"
          "from gaitc.files import fileio\n"
          f"os.fsync = lambda fd: (os.kill(os.getpid(), signal.{signame}), time.sleep(30))\n"
          f"fileio.write_atomic({str(tmp_path / 'out.json')!r}, b'partial')\n"
@@ -349,3 +351,20 @@ def test_a_terminated_write_removes_its_temporary_and_dies_by_the_signal(tmp_pat
     assert child.returncode == -getattr(__import__("signal"), signame), child.stderr
     assert "survived" not in child.stdout
     assert _temporaries(tmp_path) == [] and not (tmp_path / "out.json").exists()
+
+
+def test_a_write_under_nohup_keeps_ignoring_sighup(tmp_path: Path) -> None:
+    """A signal the user's shell set to be ignored (nohup) stays ignored: the write completes."""
+    child = subprocess.run(
+        [sys.executable, "-c",
+         "import os, signal\n"
+         "signal.signal(signal.SIGHUP, signal.SIG_IGN)\n"
+         "from gaitc.files import fileio\n"
+         "real = os.fsync\n"
+         "os.fsync = lambda fd: (os.kill(os.getpid(), signal.SIGHUP), real(fd))\n"
+         f"fileio.write_atomic({str(tmp_path / 'out.json')!r}, b'whole')\n"
+         "print('survived')\n"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert child.returncode == 0, child.stderr
+    assert "survived" in child.stdout
+    assert (tmp_path / "out.json").read_bytes() == b"whole" and _temporaries(tmp_path) == []
