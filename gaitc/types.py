@@ -140,6 +140,10 @@ class Servo:
     #: rad, how far the servo is pushed off its target when it gives its stall torque (its stiffness:
     #: stall_torque / stall_deflection N m/rad); the estimator's compliance and the simulation's kp
     stall_deflection: float = math.radians(3.0)
+    #: N m s/rad at the output shaft, the servo's damping: the torque it gives against a speed off its
+    #: command (kv); None: critical damping of the lighter side of the body about the joint
+    #: (``gaitc.dynamics.servo.gains``). The simulation's kv and the estimator's landing transient
+    damping: float | None = None
 
     @property
     def torque_limit(self) -> float:
@@ -370,7 +374,8 @@ class JointSummary:
     ``engines.IMPACT_SHARE`` of the peak is gone in a 0.1 s average), ``sustained`` (a load held) or
     ``none`` (under 1 % of the stall torque);
     impact_share: that share; torque_limit = torque_margin x stall_torque, N m; stall_deflection:
-    rad the servo yields off its target at stall torque (its stiffness, profile data).
+    rad the servo yields off its target at stall torque (its stiffness, profile data); damping:
+    N m s/rad, the servo's damping both engines use (the profile's ``servo.damping``, else the default rule).
     peak_angle: largest |joint angle|, rad; servo_min/servo_max: the servo angle's extremes, rad;
     range_margin: rad from the nearest range end (negative: outside the range).
     peak_speed/peak_accel: largest |servo rate| (frame to frame), rad/s and rad/s^2.
@@ -390,6 +395,7 @@ class JointSummary:
     torque_limit: float
     stall_torque: float
     stall_deflection: float
+    damping: float
     peak_speed: float
     max_speed: float
     peak_accel: float

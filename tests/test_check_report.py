@@ -23,7 +23,8 @@ def _joint(j: int, peak: float = 0.5) -> JointSummary:
     return JointSummary(
         index=j, name=f"j{j + 1}", chapter_joint=j + 2, axis="pitch", peak_torque=peak, raw_peak_torque=0.7,
         rms_torque=0.2, peak_time=1.5, peak_source="sustained", impact_share=0.05, torque_limit=0.8,
-        stall_torque=1.0, stall_deflection=math.radians(3.0), peak_speed=1.0, max_speed=5.0, peak_accel=3.0,
+        stall_torque=1.0, stall_deflection=math.radians(3.0), damping=0.5, peak_speed=1.0, max_speed=5.0,
+        peak_accel=3.0,
         max_accel=None, peak_angle=0.4, servo_min=-0.4, servo_max=0.4, range=(-math.pi / 2, math.pi / 2),
         range_margin=math.pi / 2 - 0.4, peak_power=0.1,
     )

@@ -59,7 +59,8 @@ FULL_PROFILE = """\
       axes: [pitch, yaw, pitch]
       names: [a, b, c]
       servo:
-        b: {max_accel: 2000 deg/s^2, stall_torque: 0.7 N m, stall_deflection: 5 deg, pulse: [600 us, 2400 us]}
+        b: {max_accel: 2000 deg/s^2, stall_torque: 0.7 N m, stall_deflection: 5 deg, damping: 0.4 N m s/rad,
+           pulse: [600 us, 2400 us]}
         3: {range: [-60deg, 80deg], torque_margin: 0.55}
     servo:
       range: [-90deg, 90deg]

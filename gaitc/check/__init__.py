@@ -35,6 +35,7 @@ from gaitc.check.limits import check_limits
 from gaitc.check.report import sort_findings
 from gaitc.check.torque import check_dynamics
 from gaitc.dynamics.environment import DEFAULT_FRICTION
+from gaitc.dynamics.servo import damping as servo_damping
 from gaitc.errors import InputError
 from gaitc.types import Finding, JointSummary, Profile, Report, Trajectory
 
@@ -191,6 +192,7 @@ def _summaries(
     sources, share = est.peak_source or ("sustained",) * len(profile.joints), est.impact_share
     peak_speed, peak_accel = m.speed, m.accel
     top, bottom = m.top, m.bottom
+    damping = servo_damping(profile)  # what both engines use: servo.damping or its default rule
     out = []
     for j, joint in enumerate(profile.joints):
         lo, hi = joint.servo.range
@@ -200,7 +202,7 @@ def _summaries(
             rms_torque=float(est.rms_torque[j]), peak_time=float(est.peak_time[j]),
             peak_source=sources[j], impact_share=float(share[j]),
             torque_limit=joint.servo.torque_limit, stall_torque=joint.servo.stall_torque,
-            stall_deflection=joint.servo.stall_deflection,
+            stall_deflection=joint.servo.stall_deflection, damping=float(damping[j]),
             peak_speed=float(peak_speed[j]), max_speed=joint.servo.max_speed,
             peak_accel=float(peak_accel[j]), max_accel=joint.servo.max_accel,
             peak_angle=float(np.abs(traj.angles[:, j]).max()),

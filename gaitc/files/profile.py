@@ -14,7 +14,7 @@ Schema (values carry units; see ``gaitc.files.units``)::
       axes: [pitch, yaw, ...]   # N-1 entries, head first
       names: [...]              # optional
       servo: {NAME_OR_INDEX: {servo keys}}   # per-joint overrides of `servo`
-    servo: {range, pulse | ticks, max_speed, max_accel, stall_torque, stall_deflection, torque_margin}
+    servo: {range, pulse | ticks, max_speed, max_accel, stall_torque, stall_deflection, damping, torque_margin}
     controller: {protocol, baud, rate, channels, model, device, crc, end, torque_after, options}
     calibration: {offset: [...], sign: [...]}
     home: [...]                 # joint angles
@@ -44,7 +44,9 @@ _LINK_KEYS = ("name", "length", "mass", "size", "inertia")
 #: rad, a hobby servo's yield at stall when the profile does not say (docs/dynamics.md, servo stiffness)
 DEFAULT_STALL_DEFLECTION = math.radians(3.0)
 _SERVO_KEYS = ("range", "pulse", "ticks", "max_speed", "max_accel", "stall_torque", "stall_deflection",
-               "torque_margin")
+               "damping", "torque_margin")
+#: N m s/rad, the largest servo damping a profile may give (a 1e4 N m stall torque over 1 rad/s)
+MAX_DAMPING = 1e4
 _CONTROLLER_KEYS = ("protocol", "baud", "rate", "channels", "model", "device", "crc", "end", "torque_after",
                     "options")
 _MAESTRO_MODELS = ("micro6", "mini12", "mini18", "mini24")
@@ -199,6 +201,7 @@ def _servo(r: Reader, base: Servo | None) -> Servo | None:
         stall_torque=r.quantity("stall_torque", "torque", required=base is None, positive=True, maximum=1e4),
         torque_margin=r.number("torque_margin", None, positive=True, maximum=1.0),
         stall_deflection=r.quantity("stall_deflection", "angle", positive=True, maximum=math.radians(45)),
+        damping=r.quantity("damping", "damping", positive=True, maximum=MAX_DAMPING),
         pulse=tuple(pulse) if pulse else None,
         ticks=ticks,
     )
@@ -207,7 +210,7 @@ def _servo(r: Reader, base: Servo | None) -> Servo | None:
             return None
         return Servo(values["range"], values["max_speed"], values["stall_torque"],
                      values["torque_margin"] or 0.8, values["max_accel"], values["pulse"], ticks,
-                     values["stall_deflection"] or DEFAULT_STALL_DEFLECTION)
+                     values["stall_deflection"] or DEFAULT_STALL_DEFLECTION, values["damping"])
     changes = {k: v for k, v in values.items() if k in r.mapping or (k == "ticks" and "ticks" in r.mapping)}
     if "pulse" in changes:
         changes["ticks"] = None

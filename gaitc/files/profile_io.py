@@ -76,7 +76,7 @@ def _common_servo(servos: list[Servo]) -> Servo:
     shared = {name: getattr(first, name) if all(getattr(s, name) == getattr(first, name) for s in servos) else None
               for name in ("max_accel", "pulse", "ticks")}
     return Servo(first.range, first.max_speed, first.stall_torque, first.torque_margin,
-                 shared["max_accel"], shared["pulse"], shared["ticks"], first.stall_deflection)
+                 shared["max_accel"], shared["pulse"], shared["ticks"], first.stall_deflection, first.damping)
 
 
 def _servo_changes(base: Servo | None, servo: Servo) -> dict:

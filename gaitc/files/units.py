@@ -39,12 +39,14 @@ UNITS: dict[str, dict[str, float]] = {
     "angular_speed": {"rad/s": 1.0, "deg/s": math.pi / 180, "rpm": 2 * math.pi / 60},
     "angular_accel": {"rad/s^2": 1.0, "rad/s2": 1.0, "deg/s^2": math.pi / 180, "deg/s2": math.pi / 180},
     "inertia": {"kg m^2": 1.0, "kg m2": 1.0, "kg*m^2": 1.0, "g cm^2": 1e-7, "kg cm^2": 1e-4},
+    # a servo's damping: torque per angular speed at its output shaft
+    "damping": {"N m s/rad": 1.0, "Nm s/rad": 1.0, "N*m*s/rad": 1.0, "N m/(rad/s)": 1.0, "mN m s/rad": 1e-3},
     "number": {},
 }
 
 SI_NAME = {"angle": "rad", "length": "m", "time": "s", "frequency": "Hz", "mass": "kg", "torque": "N m",
            "pulse": "us", "speed": "m/s", "accel": "m/s^2", "angular_speed": "rad/s",
-           "angular_accel": "rad/s^2", "inertia": "kg m^2", "number": ""}
+           "angular_accel": "rad/s^2", "inertia": "kg m^2", "damping": "N m s/rad", "number": ""}
 
 _UNSIGNED = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _NUMBER = rf"[+-]?{_UNSIGNED}"
@@ -126,7 +128,8 @@ def _finite(number: float, raw: object, where: Location | None) -> float:
 def _describe(dimension: str) -> str:
     """The dimension's name without its article (callers write 'a'/'an' via ``_a``)."""
     names = {"accel": "linear acceleration", "angular_speed": "angular speed",
-             "angular_accel": "angular acceleration", "pulse": "pulse width"}
+             "angular_accel": "angular acceleration", "pulse": "pulse width",
+             "damping": "damping (torque per angular speed)"}
     return names.get(dimension, dimension.replace("_", " "))
 
 

@@ -17,8 +17,9 @@ Servos are position actuators: ``force = kp (q_cmd - q) - kv qdot``, clamped to 
 torque. The driver sets ``q_cmd = q_ref + (kv / kp) qdot_ref``, which makes the force exactly
 ``kp (q_ref - q) + kv (qdot_ref - qdot)`` (a PD servo with velocity feed-forward) while keeping the
 damping term implicit in MuJoCo's integrator. The default stiffness reaches stall torque at each
-servo's ``stall_deflection`` of error (profile data, 3 degrees unless the profile says); the default
-damping is critical for the lighter side of the body about the joint, taken rigid and straight.
+servo's ``stall_deflection`` of error (profile data, 3 degrees unless the profile says); the damping
+is the profile's ``servo.damping``, by default critical for the lighter side of the body about the
+joint, taken rigid and straight (``gaitc.dynamics.servo``, which the estimator shares).
 
 A slope is modelled by tilting gravity (the floor stays the model's z = 0 plane), so bars placed
 on the floor stay on it; the XML says so in a comment.
@@ -33,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitc.dynamics.servo import ARMATURE, damping
 from gaitc.errors import InputError
 from gaitc.types import Profile
 
@@ -53,7 +55,8 @@ class SimSettings:
     solref, solimp: MuJoCo contact softness (time constant s, damping ratio; impedance)
     kp: N m/rad servo stiffness, one value for every joint (None: stall_torque / stall_deflection)
     stall_deflection: rad, one yield at stall for every joint instead of the profile's (None: the profile's)
-    kv: N m s/rad servo damping (None: critical for the lighter side of the body, per joint)
+    kv: N m s/rad servo damping, one value for every joint (None: the profile's ``servo.damping``, else
+        critical damping of the lighter side of the body about the joint: ``gaitc.dynamics.servo``)
     armature: kg m^2 reflected rotor inertia added to every joint; joint_damping: N m s/rad passive
     settle: s holding the first pose before the trajectory starts (the body comes to rest)
     interpolation: how the servo target moves between trajectory samples: ``linear`` or ``hold``
@@ -76,7 +79,7 @@ class SimSettings:
     kp: float | None = None
     kv: float | None = None
     stall_deflection: float | None = None
-    armature: float = 1e-4
+    armature: float = ARMATURE
     joint_damping: float = 0.0
     settle: float = 1.0
     interpolation: str = "linear"
@@ -193,29 +196,6 @@ def joint_ranges(profile: Profile) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(-1, 2)
 
 
-def side_inertia(profile: Profile) -> np.ndarray:
-    """(J,) kg m^2: inertia of the lighter side of the straight body about each joint's axis."""
-    links = profile.links
-    n = len(links)
-    out = np.zeros(len(profile.joints))
-    for j, joint in enumerate(profile.joints):
-        axis = 1 if joint.axis == "pitch" else 2
-
-        def about(indices: range, start: float, sign: float, axis: int = axis) -> float:
-            total, pos = 0.0, start
-            for k in indices:
-                length = links[k].length
-                centre = pos + sign * length / 2
-                total += links[k].mass * centre**2 + links[k].inertia[axis]
-                pos += sign * length
-            return total
-
-        head_side = about(range(j, -1, -1), 0.0, 1.0)
-        tail_side = about(range(j + 1, n), 0.0, 1.0)
-        out[j] = min(head_side, tail_side)
-    return out
-
-
 def joint_gains(profile: Profile, settings: SimSettings) -> tuple[np.ndarray, np.ndarray]:
     """(kp (J,) N m/rad, kv (J,) N m s/rad) of every joint's servo."""
     stall = np.array([joint.servo.stall_torque for joint in profile.joints], dtype=float)
@@ -227,8 +207,8 @@ def joint_gains(profile: Profile, settings: SimSettings) -> tuple[np.ndarray, np
         kp = stall / np.array([joint.servo.stall_deflection for joint in profile.joints], dtype=float)
     if settings.kv is not None:
         kv = np.full(stall.shape, settings.kv)
-    else:
-        kv = 2.0 * np.sqrt(kp * (side_inertia(profile) + settings.armature))
+    else:  # the profile's servo.damping, else critical damping of the lighter side (gaitc.dynamics.servo)
+        kv = damping(profile, kp, settings.armature)
     return kp, kv
 
 
