@@ -7,8 +7,9 @@ exit code in one place (``gaitc.cli``), so no traceback reaches the user.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
 from enum import IntEnum
+
+from gaitc._record import record
 
 
 class ExitCode(IntEnum):
@@ -21,7 +22,7 @@ class ExitCode(IntEnum):
     INTERRUPTED = 130  # Ctrl-C
 
 
-@dataclass(frozen=True)
+@record
 class Location:
     """Where a value came from: file, 1-based line and column, and its key path."""
 

@@ -12,17 +12,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, field
 from typing import Any, Literal, Protocol
 
 import numpy as np
+
+from gaitc._record import record
 
 # ---------------------------------------------------------------------------------- the trajectory
 
 Axis = Literal["pitch", "yaw"]
 
 
-@dataclass(frozen=True)
+@record
 class JointInfo:
     """A joint as the trajectory knows it: its name and the plane it bends in."""
 
@@ -30,7 +32,7 @@ class JointInfo:
     axis: Axis
 
 
-@dataclass(frozen=True)
+@record
 class Provenance:
     """Where a trajectory came from: gait and profile names with content hashes."""
 
@@ -41,7 +43,7 @@ class Provenance:
     source: str = ""  # the gait file path, or a description for hand-made sequences
 
 
-@dataclass(frozen=True)
+@record
 class Trajectory:
     """Joint angles over time.
 
@@ -99,7 +101,7 @@ class Trajectory:
 
 # --------------------------------------------------------------------------------------- the robot
 
-@dataclass(frozen=True)
+@record
 class Link:
     """A rigid body of the chain, head first. Its centre of mass is at its midpoint.
 
@@ -116,7 +118,7 @@ class Link:
     inertia: tuple[float, float, float]
 
 
-@dataclass(frozen=True)
+@record
 class Ticks:
     """Bus-servo position units: ``centre`` tick at servo angle 0, ``per_turn`` ticks per 2 pi."""
 
@@ -126,7 +128,7 @@ class Ticks:
     max: int
 
 
-@dataclass(frozen=True)
+@record
 class Servo:
     """One servo's limits and units. Angles are servo angles (after calibration)."""
 
@@ -150,7 +152,7 @@ class Servo:
         return self.torque_margin * self.stall_torque
 
 
-@dataclass(frozen=True)
+@record
 class Joint:
     """A joint between link j (head side) and link j+1 (tail side).
 
@@ -165,7 +167,7 @@ class Joint:
     home: float = 0.0
 
 
-@dataclass(frozen=True)
+@record
 class Controller:
     """The serial servo controller the robot is wired to.
 
@@ -192,7 +194,7 @@ class Controller:
     channels: tuple[int, ...] = ()
 
 
-@dataclass(frozen=True)
+@record
 class Profile:
     """A robot: links head first (len = joints + 1), joints head first, its controller."""
 
@@ -226,7 +228,7 @@ class Profile:
 
 # ---------------------------------------------------------------------------------------- the plan
 
-@dataclass(frozen=True)
+@record
 class Motion:
     """cruise: |ds/dt| at cruise, m/s; duration, ramp: s; sign: +1 forward (s increases), -1 backward."""
 
@@ -245,7 +247,7 @@ class Motion:
         return self.cruise * (self.duration - self.ramp)
 
 
-@dataclass(frozen=True)
+@record
 class Segment:
     """One gait segment in SI units. Per-plane values are dicts keyed 'pitch'/'yaw'."""
 
@@ -260,7 +262,7 @@ class Segment:
     label: str = ""
 
 
-@dataclass(frozen=True)
+@record
 class Plan:
     """A resolved gait: its segments in order, for one profile, at one sample rate."""
 
@@ -291,7 +293,7 @@ Severity = Literal["error", "warning", "info"]
 SEVERITIES: tuple[Severity, ...] = ("error", "warning", "info")
 
 
-@dataclass(frozen=True)
+@record
 class Finding:
     """One result of a check.
 
@@ -356,7 +358,7 @@ def _finite(x: float | None) -> float | None:
     return x if x == x and abs(x) != float("inf") else None
 
 
-@dataclass(frozen=True)
+@record
 class Clearance:
     """The closest non-adjacent pair over the whole trajectory (links, separation m, time s)."""
 
@@ -365,7 +367,7 @@ class Clearance:
     time: float
 
 
-@dataclass(frozen=True)
+@record
 class JointSummary:
     """One joint's figures over the whole trajectory (SI units).
 
@@ -408,7 +410,7 @@ class JointSummary:
     peak_power: float
 
 
-@dataclass(frozen=True)
+@record
 class Report:
     """Findings (errors first, then by time), per-joint summaries and the gait's totals.
 
@@ -494,7 +496,7 @@ def _clean(x: object) -> object:
 
 # ------------------------------------------------------------------------------------ the plug-ins
 
-@dataclass(frozen=True)
+@record
 class Kind:
     """A gait kind.
 
@@ -519,7 +521,7 @@ class ToUnits(Protocol):
                  clamp: bool = False) -> np.ndarray: ...
 
 
-@dataclass(frozen=True)
+@record
 class Target:
     """One output format.
 

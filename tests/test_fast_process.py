@@ -205,3 +205,22 @@ def test_a_short_check_makes_the_link_frames_once(monkeypatch):
     assert calls == [traj.angles.shape]
     monkeypatch.setattr("gaitc.check.blocked.whole_frames", lambda profile, traj: None)
     assert run_checks(traj, profile) == shared and len(calls) == 3  # each stage its own: the same report
+
+
+def test_the_check_path_compiles_no_dataclass():
+    """A @dataclass compiles its methods from source (~1 ms a class, ~60 classes on the check path);
+    the check path's classes are records (gaitc/_record.py), which compile nothing."""
+    code = ("import atexit, dataclasses, sys\n"
+            "made = dataclasses._process_class\n"
+            "compiled = []\n"
+            "def process(cls, init, repr, eq, *rest):\n"
+            "    if init or repr or eq:\n"
+            "        compiled.append(cls.__module__ + '.' + cls.__qualname__)\n"
+            "    return made(cls, init, repr, eq, *rest)\n"
+            "dataclasses._process_class = process\n"
+            "atexit.register(lambda: sys.__stderr__.write('\\nCOMPILED ' + ' '.join(compiled)))\n"
+            "from gaitc.cli import main\nmain(['check', 'sim16-wave'])\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert "check passed" in proc.stdout
+    compiled = proc.stderr.rpartition("COMPILED ")[2].split()
+    assert [name for name in compiled if name.startswith("gaitc")] == []

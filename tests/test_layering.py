@@ -9,7 +9,8 @@ its own and held to the same rules.
 
 The stages, bottom up (the README's layout table):
 
-    types     gaitc.types (imports nothing of gaitc), gaitc.errors; gaitc.registry, gaitc._heap
+    types     gaitc.types, gaitc.errors (import nothing of gaitc but gaitc._record, which imports nothing
+              of gaitc); gaitc.registry, gaitc._heap
     files     gaitc.files
     gait      gaitc.gait, gaitc.kinds
     physics   gaitc.dynamics, gaitc.sim
@@ -34,7 +35,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "gaitc"
 
 STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("types", ("gaitc.types", "gaitc.errors", "gaitc.registry", "gaitc._heap")),
+    ("types", ("gaitc.types", "gaitc.errors", "gaitc.registry", "gaitc._heap", "gaitc._record")),
     ("files", ("gaitc.files",)),
     ("gait", ("gaitc.gait", "gaitc.kinds")),
     ("physics", ("gaitc.dynamics", "gaitc.sim")),
@@ -275,8 +276,10 @@ def test_every_stage_imports_only_the_stages_below():
 
 
 def test_the_types_module_imports_nothing_of_gaitc():
-    assert [str(i) for i in ALL["gaitc.types"] if i.target in MODULES] == []
-    assert [str(i) for i in ALL["gaitc.errors"] if i.target in MODULES] == []
+    """... but the record decorator of its classes, which imports nothing of gaitc at all."""
+    assert [str(i) for i in ALL["gaitc.types"] if i.target in MODULES and i.target != "gaitc._record"] == []
+    assert [str(i) for i in ALL["gaitc.errors"] if i.target in MODULES and i.target != "gaitc._record"] == []
+    assert [str(i) for i in ALL["gaitc._record"] if i.target in MODULES] == []
 
 
 @pytest.mark.parametrize("stage", CORE)

@@ -22,11 +22,11 @@ Errors fail the check (``Report.ok`` is False, ``gaitc check`` exits 1); warning
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.check.budget import Purpose, check_budget, resolve_wire_target
 from gaitc.check.collision import check_collisions
 from gaitc.check.engines import ENGINES, JointTorques, get_engine
@@ -175,7 +175,7 @@ def _required_friction(torques: JointTorques, samples: int) -> float:
     return float(finite.max()) if finite.size else float("nan")
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class _MotionPeaks:
     """Per joint (J,): peak |speed| rad/s, peak |acceleration| rad/s^2, highest and lowest servo angle rad."""
 

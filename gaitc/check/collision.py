@@ -38,10 +38,9 @@ The float32 sphere gaps and face bounds give up a margin of 1e-5 of the body's s
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from gaitc._record import record
 from gaitc.types import Clearance, Finding, Profile
 
 TOUCH = 1e-6  # m: overlaps shallower than this are contact, not collision
@@ -112,7 +111,7 @@ def box_separation(
     return np.maximum(face, _edges(C, absC, t, ha, hb))
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class PairResult:
     """Separation of every tested link pair over the whole trajectory.
 

@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import field, replace
 from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.check.findings import joint_finding
 from gaitc.errors import InputError, did_you_mean
 from gaitc.types import Finding, Profile, Trajectory
@@ -49,7 +50,7 @@ MIN_TIMESTEP = 0.00025
 NO_LOAD = 0.01
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class JointTorques:
     """One engine's joint torques of a trajectory (S samples of its own time base, J joints head first).
 

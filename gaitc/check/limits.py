@@ -10,10 +10,10 @@ piecewise motion a controller is sent, and do not smooth away a step a servo cou
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.check.findings import joint_finding
 from gaitc.types import Finding, Profile, Trajectory
 
@@ -21,7 +21,7 @@ NEAR_RANGE = math.radians(10.0)  # rad: closer than this to a range end draws a 
 _REL_TOL = 1e-9
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Motion:
     """What the servos are asked to do.
 

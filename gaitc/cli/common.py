@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import click
 
+from gaitc._record import record
 from gaitc.errors import InputError, Location
 from gaitc.files import limits
 
@@ -233,7 +233,7 @@ _OPTION_KEYS = {"--rate": ("rate",), "--duration": ("motion.duration",),
                 "--friction": ("friction", "environment.friction")}
 
 
-@dataclass(frozen=True)
+@record
 class GaitOptions:
     """The gait options of every command that takes a gait: ``--rate``, ``--duration``, ``--set``,
     ``--friction`` (``gait_options`` declares them once). Each value is read by the gait file's own

@@ -17,9 +17,9 @@ through ``printable``; cells are rich ``Text``, never parsed as markup.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
+from gaitc._record import record
 from gaitc.cli.output import printable
 
 if TYPE_CHECKING:
@@ -33,7 +33,7 @@ SEPARATOR = "   "  # between two items on a block's line
 Cell = str | tuple[str, str]  # text, or (text, rich style)
 
 
-@dataclass(frozen=True)
+@record
 class Column:
     """One column: its heading, alignment and the label its value gets in the block layout."""
 
@@ -62,7 +62,7 @@ def _unbreakable(text: str) -> int:
     return width if width <= SHORT else _longest_word(text)
 
 
-@dataclass(frozen=True)
+@record
 class _Plain:
     heads: list[str]
     cells: list[list[tuple[str, str]]]  # per row, per column: (printable text, style)

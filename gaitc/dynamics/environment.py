@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.errors import InputError
 
 #: mu when neither the gait file nor the command line gives one (the chapter's section 3.2 floor)
 DEFAULT_FRICTION = 0.3
 
 
-@dataclass(frozen=True)
+@record
 class Environment:
     """A flat, possibly inclined floor.
 

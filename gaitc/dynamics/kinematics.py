@@ -22,10 +22,9 @@ step, e.g. from ``gaitc.dynamics.contact.rest_on_floor``) to every link; the res
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from gaitc._record import record
 from gaitc.errors import InputError
 from gaitc.types import Profile
 
@@ -33,7 +32,7 @@ from gaitc.types import Profile
 AXIS_INDEX = {"pitch": 1, "yaw": 2}
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Frames:
     """Poses of every link over time.
 

@@ -9,15 +9,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import overload
 
+from gaitc._record import record
 from gaitc.errors import InputError, InputErrors, Location, did_you_mean
 from gaitc.files.source import Mapping, Sequence
 from gaitc.files.units import SI_NAME, format_quantity, parse_quantity
 
 
-@dataclass(frozen=True)
+@record
 class Given:
     """A value from outside any file (a command-line option or an API argument) with the Location
     its errors name, e.g. ``Location("--rate")`` or ``Location("--set amplitud")``: placed into a

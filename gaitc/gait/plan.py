@@ -29,10 +29,10 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from gaitc._record import record
 from gaitc.errors import InputError, Location
 from gaitc.files import builtin, limits
 from gaitc.files.reader import Given, Reader, given
@@ -53,7 +53,7 @@ _TOP_KEYS = ("gait", "description", "profile", "rate", "environment", "counter_e
 _MOTION_KEYS = ("speed", "frequency", "duration", "ramp", "accel")
 
 
-@dataclass(frozen=True)
+@record
 class GaitFile:
     """A gait file as read: its mapping (with locations), path, content hash and default profile."""
 

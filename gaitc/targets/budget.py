@@ -7,8 +7,7 @@ cannot carry) both use these.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
+from gaitc._record import record
 from gaitc.errors import InputError
 from gaitc.targets import get_target
 from gaitc.types import Profile, Target
@@ -16,7 +15,7 @@ from gaitc.types import Profile, Target
 BITS_PER_BYTE = 10  # 8N1: start + 8 data + stop
 
 
-@dataclass(frozen=True)
+@record
 class LineBudget:
     """bytes_per_frame B; baud; rate (frames/s asked); max_rate = baud/10/B; load = rate/max_rate."""
 

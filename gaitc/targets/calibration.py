@@ -31,11 +31,11 @@ are refused the same way, even with ``clamp``: they mean the profile and the con
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.errors import InputError, Location, ViolationError
 from gaitc.types import Profile, Ticks, Trajectory
 
@@ -47,7 +47,7 @@ ANGLE_TOLERANCE = 1e-9  # rad
 SSC_MAX = 254
 
 
-@dataclass(frozen=True)
+@record
 class UnitMap:
     """The straight line of one unit for every joint: servo angles ``a_lo, a_hi`` (J,) rad map to
     ``u_lo, u_hi`` (J,) units; ``lo_int, hi_int`` (J,) are the whole units inside that span."""
