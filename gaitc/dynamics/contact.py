@@ -29,10 +29,10 @@ Normal forces
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.dynamics.kinematics import Frames
 
 #: m, how far the whole weight sinks a link-length of body into the floor (the floor's stiffness)
@@ -46,7 +46,7 @@ _CARRY_TOL = 1e-6
 # =============================================================================== contact points
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Points:
     """Contact points at every instant, in some frame.
 
@@ -190,7 +190,7 @@ class PlanarBody:
         return out.min(axis=0) - (z0 * c - x0 * s)
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class PlanarRest:
     """The rigid rest of a planar body: floor angle, CoG height and the two bridge supports.
 
@@ -328,7 +328,7 @@ def spatial_low_corners(frames: Frames, up: np.ndarray) -> tuple[np.ndarray, np.
     return out.reshape(T, 4 * N), owner, share
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class SpatialRest:
     """The rigid rest of a spatial body.
 

@@ -27,12 +27,13 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import cached_property
 from typing import Literal
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.dynamics import friction as fr
 from gaitc.dynamics._vec import cross, mv
 from gaitc.dynamics.contact import (
@@ -78,7 +79,7 @@ SAG_REACH = 0.025
 REBOUND = 1.0
 
 
-@dataclass(frozen=True)
+@record
 class TorqueEstimate:
     """What a gait demands of its joints and its floor (J joints head first, T samples).
 
@@ -197,7 +198,7 @@ def _validate(traj: Trajectory, profile: Profile, friction_model: str, window: f
 # ============================================================================ shared pieces
 
 
-@dataclass(frozen=True)
+@record
 class _Robot:
     """What the passes need of the robot and the run."""
 
@@ -314,7 +315,7 @@ def _rz(psi: np.ndarray) -> np.ndarray:
     return R
 
 
-@dataclass(frozen=True)
+@record
 class _Supports:
     """Loaded points as dense per-instant lists (K entries, padding has no load)."""
 
@@ -387,7 +388,7 @@ def _links_first(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a.T)
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class _LineFrame:
     """The rest frame of a planar body: origin at the CoG's foot, X along the floor, per sample."""
 
@@ -408,7 +409,7 @@ class _LineFrame:
         return X, dz
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _PlanarRest:
     """A planar body at rest on the floor (every tip a fall), in its rest frame, links (points,
     joints) first and time last: what both passes read."""
@@ -486,7 +487,7 @@ def _planar_rest(env: Environment, robot: _Robot, pitch: np.ndarray) -> _PlanarR
                        robot.inertia[:, 1, None])
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _PlanarLoads:
     """What a planar motion asks of each link's neighbours and the floor (N, T), and in total (T,)."""
 
@@ -540,7 +541,7 @@ def _planar_friction(rest: _PlanarRest, robot: _Robot, model: str, mu: float, sp
     return sup, fr.chapter_line(sup.normal, u, V, Fx, mu)
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _PlanarPassA:
     """Pass A's results: the rest motion without its kinks' spikes, its normal forces, the travel."""
 
@@ -568,7 +569,7 @@ def _planar_pass_a(rest: _PlanarRest, robot: _Robot, env: Environment, model: st
     return _PlanarPassA(smooth_t, excess, split, start, _cumtrapz(V, dt))
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _PlanarImpulses:
     """The kinks' impulses placed: their windows, and the motion (3N + 1, T: a_x, a_z, alpha per
     link, the travel's a_x) with all of them (``full``) or only their calm shares (``calm``)."""
@@ -709,7 +710,7 @@ def _second_difference(x: np.ndarray, dt: float) -> np.ndarray:
     return out
 
 
-@dataclass(frozen=True)
+@record
 class _LineSupports:
     """Loaded points of a planar body as dense per-instant lists, supports first (K, T)."""
 
@@ -790,7 +791,7 @@ def _releases(events: list[tuple[int, int]], excess: np.ndarray, X: np.ndarray, 
     return (~(pushes & within)).tolist()
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _Struck:
     """A cantilever a landing strikes at its root (``_cantilevers``), awaiting its rebound windows."""
 
@@ -987,7 +988,7 @@ def _planar_along_curve(frames: Frames, phi: np.ndarray, com_x: np.ndarray, com_
     return -num / den
 
 
-@dataclass(frozen=True)
+@record
 class _Outcome:
     torque: np.ndarray
     torque_tail: np.ndarray
@@ -1006,7 +1007,7 @@ class _Outcome:
 # ============================================================================ spatial bodies
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _SpatialFrame:
     """The rest frame of a body bending in both planes, per sample: origin at the CoG's foot, Z up."""
 
@@ -1029,7 +1030,7 @@ class _SpatialFrame:
         return (v.reshape(T, -1, 3) @ np.swapaxes(self.Rr, 1, 2)).reshape(v.shape)
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _SpatialRest:
     """A body bending in both planes at rest on the floor (every tip a fall), in its rest frame:
     what both passes read."""
@@ -1090,7 +1091,7 @@ def _spatial_rest(env: Environment, robot: _Robot, up0: np.ndarray | None = None
                         kinks(rock.boundary, robot.spread))
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _SpatialLoads:
     """A spatial motion and what it asks of each link's neighbours and of the floor."""
 
@@ -1155,7 +1156,7 @@ def _spatial_friction(rest: _SpatialRest, robot: _Robot, model: str, mu: float, 
     return sup, _friction(model, sup, u, need, mu, twist)
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _SpatialPassA:
     """Pass A's results: the smooth rest motion's normal forces and the travel they allow."""
 

@@ -32,9 +32,9 @@ and the rolling of the rest pose, by finite differences) and ``(X_i, Y_i)`` its 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+
+from gaitc._record import record
 
 #: m/s, slip speed below which a contact creeps instead of sliding at the full mu N
 CREEP = 1e-3
@@ -48,7 +48,7 @@ _BREAK = 100.0
 _LAST = 6
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class FrictionSolution:
     """Friction forces on the supports and the body's in-plane twist.
 
@@ -195,7 +195,7 @@ def _solve_line(w: np.ndarray, u: np.ndarray, need: np.ndarray, iterations: int,
     return np.where(empty, 0.0, V)
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class LineFriction:
     """Friction of a body moving along a line (the plane of a planar body), supports first.
 
@@ -259,7 +259,7 @@ def _objective(theta: np.ndarray, w: np.ndarray, X: np.ndarray, Y: np.ndarray, u
             + 0.5 * cap.stiffness * over * over)
 
 
-@dataclass(frozen=True, eq=False, repr=False)
+@record(eq=False, repr=False)
 class _Cap:
     """The bound on the stick solve's twist (rows of the instants solved): |theta|_D beyond
     ``radius`` costs stiffness / 2 (|theta|_D - radius)^2, D = diag(metric)."""

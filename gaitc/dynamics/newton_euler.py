@@ -23,11 +23,11 @@ drives q_j up; the tail side pushes on the head side with -tau). The tail-side s
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Literal, overload
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.dynamics._vec import cross, dot, mtv, mv
 from gaitc.dynamics.kinematics import Frames
 
@@ -65,7 +65,7 @@ def momentum_rate(R: np.ndarray, inertia: np.ndarray, omega: np.ndarray, alpha: 
     return mv(R, inertia * al + cross(wl, inertia * wl))
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Sweep:
     """What each joint transmits.
 
@@ -137,7 +137,7 @@ def kinks(boundary: np.ndarray, gap: int = 2) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(firsts, lasts, strict=True) if a >= 2 and b <= T - 2]
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Window:
     """One share of a kink's impulse, delivered uniformly over samples ``start`` to ``stop - 1``.
 

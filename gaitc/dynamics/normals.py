@@ -38,10 +38,11 @@ When the required centre of pressure is outside every support's reach the body c
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.dynamics.contact import FLOOR_SINK
 
 #: the general (spatial) split drops the servos' yield for bodies of more links than this: its
@@ -50,7 +51,7 @@ from gaitc.dynamics.contact import FLOOR_SINK
 ELASTIC_LINKS = 64
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Chain:
     """The joints as the normal-force split sees them, in the rest frame (T samples, J joints).
 
@@ -68,7 +69,7 @@ class Chain:
     tau0: np.ndarray
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class LineChain:
     """The joints of a body bent in its vertical plane as ``split_planar`` sees them (J joints, T
     samples, joints first): on the line Y = 0, with pitch axes only, so no Y and no ax.
@@ -85,7 +86,7 @@ class LineChain:
     tau0: np.ndarray
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Split:
     """The normal forces found.
 

@@ -28,11 +28,11 @@ support (rolling of the box edge is neglected).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from gaitc._record import record
 from gaitc.dynamics.contact import PlanarBody, PlanarRest
 from gaitc.dynamics.kinematics import Frames
 
@@ -47,7 +47,7 @@ LONGEST_FALL = 3.0
 _LAND_TOL = 1e-9
 
 
-@dataclass(frozen=True)
+@record
 class Fall:
     """One fall: from time ``start`` (s) pivoting on ``pivot`` (material point) to the sample
     ``landed`` (index of the first sample resting again), over samples ``first`` .. landed - 1;
@@ -66,7 +66,7 @@ class Fall:
     touched: int = -1
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class Rocking:
     """The rest with every tip replaced by a fall (planar).
 
@@ -90,7 +90,7 @@ def _wrap(a: np.ndarray | float) -> np.ndarray | float:
     return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class _PairState:
     """A support pair (a behind, b ahead) carried to some samples: floor angle, CoG height, the
     CoG's foot along a -> b as a fraction of their distance, and the lowest other point."""
@@ -680,7 +680,7 @@ def _roll_on(body: _Pivoting, pivot: int, row: int, angle: tuple[float, float, f
 # ------------------------------------------------------------------------------ spatial bodies
 
 
-@dataclass(frozen=True, eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
+@record(eq=False, repr=False)  # arrays: compared by identity, unprinted (import cost)
 class SpatialRocking:
     """The spatial rest with every tip replaced by a fall: ``up`` (T, 3) floor normal in the body
     frame, ``height`` (T,), ``boundary``, ``falling`` (T,) bool, ``falls``; ``supports`` (T, S)
