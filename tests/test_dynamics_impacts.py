@@ -56,17 +56,25 @@ def test_a_cantilever_is_struck_only_when_the_landing_is_at_its_root() -> None:
     def corner(link: int, head: bool) -> int:  # planar identity 4 k + 2 b_x + b_z, bottom face
         return 4 * link + 2 * int(head)
 
+    def struck(*points: int) -> list[tuple[list[float], int]]:
+        """The cantilevers one landing on ``points`` strikes: (links, root joint) each."""
+        after = np.array([list(points)])
+        head, tail = _cantilevers(after, np.ones_like(after, dtype=bool), owner, normal[:, None], N, True)
+        k = np.arange(N)
+        return ([((k < head[0]).astype(float).tolist(), int(head[0]) - 1)] if head[0] > 0 else []) + \
+            ([((k >= tail[0]).astype(float).tolist(), int(tail[0]) - 1)] if tail[0] < N else [])
+
     # link 3's head-side corner lands: the head end (links 0-2) hangs off it, root joint 2
-    (links, root), = _cantilevers({corner(3, True)}, owner, normal, N, True)
-    assert links.tolist() == [1.0] * 3 + [0.0] * 7 and root == 2
+    assert struck(corner(3, True)) == [([1.0] * 3 + [0.0] * 7, 2)]
     # its tail-side corner lands: the head end's root is lifted, not struck
-    assert _cantilevers({corner(3, False)}, owner, normal, N, True) == []
+    assert struck(corner(3, False)) == []
     # link 7's tail-side corner lands: the tail end (links 8, 9) is struck at joint 7
-    (links, root), = _cantilevers({corner(7, False)}, owner, normal, N, True)
-    assert links.tolist() == [0.0] * 8 + [1.0] * 2 and root == 7
-    assert _cantilevers({corner(7, True)}, owner, normal, N, True) == []
+    assert struck(corner(7, False)) == [([0.0] * 8 + [1.0] * 2, 7)]
+    assert struck(corner(7, True)) == []
     # a landing between the outermost supports strikes no cantilever
-    assert _cantilevers({corner(5, True)}, owner, normal, N, True) == []
+    assert struck(corner(5, True)) == []
+    # both ends at once (two corners landed on), the head end first
+    assert struck(corner(3, True), corner(7, False)) == [([1.0] * 3 + [0.0] * 7, 2), ([0.0] * 8 + [1.0] * 2, 7)]
 
 
 def test_chapter_body_head_half_matches_the_engine() -> None:

@@ -78,3 +78,93 @@ def test_deliver_adds_every_window_in_order_as_one_window_at_a_time():
             want[w0:w1] += excess[i] * (w.share / (w1 - w0)) * (1.0 if w.weight is None else w.weight)
     assert np.array_equal(deliver(smooth, excess, windows), want)
     assert np.array_equal(deliver(smooth, excess, [[], []]), smooth)
+
+
+def _windows_one_at_a_time(events, supports, ident, normal, robot, points_first=False, corners=0, owner=None,
+                           released=None):
+    """``_windows``' rules event by event, as sets and loops (docs/dynamics.md, "Landings")."""
+    impact, look, N = robot.handover, 8 * robot.handover, robot.frames.links
+    if not points_first:
+        ident, normal = ident.T, normal.T
+    held = normal > 1e-3 * normal.sum(axis=0)
+    out, struck = [], []
+    for i, (k1, k2) in enumerate(events):
+        if released is not None and released[i]:
+            out.append([Window(max(0, k2 + 1 - impact), k2 + 1, 1.0)])
+            continue
+        new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
+        rocked = {p // corners for p in supports[k1 - 1].tolist() if p >= 0} if corners else set()
+        start, lo = None, max(0, k1 - look)
+        for p in new:
+            if corners and p // corners in rocked:
+                continue  # the other corner of a supporting link: struck
+            loaded = [bool(np.any((ident[:, s] == p) & held[:, s])) for s in range(lo, k1)]
+            if loaded[-1]:
+                s0 = lo + max([j + 1 for j, on in enumerate(loaded) if not on], default=0)
+                start = s0 if start is None else min(start, s0)
+        part = 0.0 if start is None else min(max((k2 - start) / impact, 0.0), 1.0)
+        parts = [Window(k2, k2 + robot.spread, 1.0 - part)]
+        if start is not None and part > 0:
+            parts.append(Window(start, k2 + 1, part))
+        out.append(parts)
+        loaded = owner[normal[:, k2] > 0] if owner is not None else np.zeros(0)
+        if owner is None or part >= 1.0 or not new or loaded.size == 0:
+            continue
+        first, last = int(loaded.min()), int(loaded.max())
+        if corners:  # box corner 4 k + 2 b_x + b_z: b_x = 1 the head-side corner
+            head = first if any(p // 4 == first and (p // 2) % 2 == 1 for p in new) else 0
+            tail = last + 1 if any(p // 4 == last and (p // 2) % 2 == 0 for p in new) else N
+        else:  # chain point i: the head end of link i
+            head = min(new) if min(new) <= first else 0
+            tail = max(new) if max(new) >= last + 1 else N
+        k = np.arange(N)
+        if head > 0:
+            struck.append((parts, k2, part, (k < head).astype(float), head - 1))
+        if tail < N:
+            struck.append((parts, k2, part, (k >= tail).astype(float), tail - 1))
+    if struck:
+        swing = est._rebound_samples(robot, np.array([s[3] for s in struck]), np.array([s[4] for s in struck]),
+                                     np.array([s[1] for s in struck]))
+        for (parts, k2, part, beyond, _), n in zip(struck, swing, strict=True):
+            kick = est.REBOUND * (1.0 - part)
+            parts.extend([Window(k2, k2 + robot.spread, part - 1.0, beyond),
+                          Window(k2, k2 + n, 1.0 - part + kick, beyond),
+                          Window(k2 + n, k2 + n + robot.handover, -kick, beyond)])
+    return out
+
+
+@pytest.mark.parametrize("plane", ["pitch", "spatial"])
+@pytest.mark.parametrize("size", [(0.1, 0.033, 0.055), None])
+def test_windows_for_all_events_at_once_equal_the_rules_event_by_event(monkeypatch, plane, size):
+    """The kinks of real runs (box corners and chain points, planar and spatial bodies: releases,
+    hand-overs, rocked links' other corners, struck cantilevers), all events at once."""
+    from gaitc.dynamics import Environment, estimate
+    from tests._dynamics_support import make_profile, serpenoid, trajectory
+
+    n = 8
+    axes = ["pitch"] * (n - 1) if plane == "pitch" else ["pitch", "yaw"] * ((n - 1) // 2) + ["pitch"] * ((n - 1) % 2)
+    prof = make_profile(axes, size=size)
+    t = np.arange(1200) / 100.0
+    s = 0.2 * t
+    angles = serpenoid(s, np.pi / 5, 1.5, n, 0.1 * n)
+    if plane == "spatial":
+        angles[:, 1::2] = serpenoid(s + 0.05, np.pi / 8, 0.75, n, 0.1 * n)[:, 1::2]
+    seen = []
+    fast = est._windows
+
+    def recorded(*args, **kwargs):
+        got = fast(*args, **kwargs)
+        seen.append((got, _windows_one_at_a_time(*args, **kwargs)))
+        return got
+
+    monkeypatch.setattr(est, "_windows", recorded)
+    estimate(trajectory(prof, t, angles, s), prof, Environment(0.3, g=9.8))
+    (got, want), = seen
+    assert len(got) == len(want) > 20
+    kinds = set()
+    for a, b in zip(got, want, strict=True):
+        assert [(w.start, w.stop, w.share) for w in a] == [(w.start, w.stop, w.share) for w in b]
+        for wa, wb in zip(a, b, strict=True):
+            assert (wa.weight is None and wb.weight is None) or np.array_equal(wa.weight, wb.weight)
+        kinds.add(len(a))
+    assert len(kinds) > 1  # not every event alike

@@ -791,64 +791,65 @@ def _releases(events: list[tuple[int, int]], excess: np.ndarray, X: np.ndarray, 
     return (~(pushes & within)).tolist()
 
 
-@record(eq=False, repr=False)
-class _Struck:
-    """A cantilever a landing strikes at its root (``_cantilevers``), awaiting its rebound windows."""
-
-    parts: list[Window]  # its event's windows (the rebound's are appended)
-    sample: int  # the kink's last sample
-    handed: float  # the share of the impulse handed over (not an impact)
-    links: np.ndarray  # (N,) 1.0 on the cantilever's links
-    root: int  # its root joint
-
-
-def _loaded_spans(events: list[tuple[int, int]], owner: np.ndarray, normal: np.ndarray) -> list[tuple[int, int, bool]]:
-    """Per event: the first and last loaded link after it, and whether any is loaded (``normal``
-    (P, T); the candidate points' ``owner`` ascending), all events at once."""
-    P = owner.shape[0]
-    on = normal[:, [k2 for _, k2 in events]] > 0  # (P, E)
-    return list(zip(owner[on.argmax(axis=0)].tolist(), owner[P - 1 - on[::-1].argmax(axis=0)].tolist(),
-                    np.asarray(on.any(axis=0)).tolist(), strict=True))
+def _loaded_spans(owner: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per event: the first and last loaded link after it, and whether any is loaded ((E,) each),
+    from the candidate points' ``owner`` (P,) and their loads ``normal`` (P, E) after each event."""
+    N = int(owner.max()) + 1 if owner.size else 0
+    on = normal > 0
+    first = np.where(on, owner[:, None], N).min(axis=0, initial=N)
+    last = np.where(on, owner[:, None], -1).max(axis=0, initial=-1)
+    return first, last, np.asarray(on.any(axis=0))
 
 
-def _handover_start(new: set[int], rocked: set[int], corners: int, boxed: bool, ident: np.ndarray,
-                    held: np.ndarray, lo: int, k1: int) -> int | None:
-    """The first sample from which the points landed on, ``new``, had been taking load without a
-    break up to the kink at ``k1`` (looked for from ``lo``), or None: none of them had (an impact).
-
-    ident, held: (P, T) the candidate points' identities and whether each carries load; rocked: the
-    links that already supported the body (their other corner is struck, never handed over)."""
-    start: int | None = None
-    for p in new:
-        if corners and p // corners in rocked:
-            continue  # the other corner of a supporting link: struck, not handed over
-        # the points p can be: its link's two corners, or its own chain point
-        if boxed:
-            r0 = 2 * (p // 4)
-            at = (ident[r0:r0 + 2, lo:k1] == p) & held[r0:r0 + 2, lo:k1]
-            loaded = at[0] | at[1]
-        else:
-            loaded = ((ident[:, lo:k1] == p) & held[:, lo:k1]).any(axis=0)
-        if not loaded[-1]:
-            continue
-        off = np.flatnonzero(~loaded)
-        s0 = lo + (int(off[-1]) + 1 if off.size else 0)
-        start = s0 if start is None else min(start, s0)
-    return start
+def _new_points(supports: np.ndarray, k1: np.ndarray, k2: np.ndarray,
+                corners: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The points each event lands on: (E, S) the supports after it (``supports[k2]``), which of
+    them are new (not among the supports before it, ``supports[k1 - 1]``; each once), and which of
+    those are the other corner of a link that already supported the body (``corners`` per link)."""
+    after, before = supports[k2], supports[k1 - 1]  # (E, S)
+    S = after.shape[1]
+    new = (after >= 0) & ~(after[:, :, None] == before[:, None, :]).any(axis=2)
+    for s in range(1, S):  # each point once
+        new[:, s] &= ~(after[:, s:s + 1] == after[:, :s]).any(axis=1)
+    rocked = np.zeros_like(new)
+    if corners:
+        was = np.where(before >= 0, before // corners, -1)  # the links supporting before
+        rocked = ((after // corners)[:, :, None] == was[:, None, :]).any(axis=2)
+    return after, new, rocked
 
 
-def _add_rebounds(struck: list[_Struck], robot: _Robot) -> None:
-    """Append to each struck cantilever's windows its rebound: its links take their impact share
-    over a quarter period of its swing (``_rebound_samples``) instead of the impact time, and
-    ``REBOUND`` times that share again, given back over the elastic time after; all at once."""
-    swing = _rebound_samples(robot, np.array([s.links for s in struck]), np.array([s.root for s in struck]),
-                             np.array([s.sample for s in struck]))
-    for s, n in zip(struck, swing, strict=True):
-        k2, part, beyond = s.sample, s.handed, s.links
-        end = k2 + n
-        kick = REBOUND * (1.0 - part)
-        s.parts.extend([Window(k2, k2 + robot.spread, part - 1.0, beyond), Window(k2, end, 1.0 - part + kick, beyond),
-                        Window(end, end + robot.handover, -kick, beyond)])
+def _handover_start(points: np.ndarray, k1: np.ndarray, look: int, boxed: bool, ident: np.ndarray,
+                    normal: np.ndarray) -> np.ndarray:
+    """(Q,) for each point landed on, ``points`` (Q,), at a kink starting at ``k1`` (Q,): the first
+    sample from which it had been taking load without a break up to the kink (looked for over the
+    ``look`` samples before it); -1 where it was not loaded just before the kink (an impact).
+
+    ident, normal: (P, T) the candidate points' identities and smooth normal forces; a point
+    carries load where its force is over 1e-3 of the instant's total. boxed: the points are the
+    links' low corner pairs (identity 4 k + 2 b_x + b_z in rows 2 k, 2 k + 1), else any row."""
+    Q, P = points.size, ident.shape[0]
+    lo = np.maximum(k1 - look, 0)
+    width = k1 - lo  # (Q,) >= 1
+    span = np.arange(look)
+    inside = span < width[:, None]  # (Q, look)
+    cols = np.minimum(lo[:, None] + span, k1[:, None] - 1)
+    total = normal.sum(axis=0)
+    if boxed:
+        rows = (2 * (points // 4))[:, None, None] + np.arange(2)[:, None]  # (Q, 2, 1)
+        c = cols[:, None, :]
+        at = (ident[rows, c] == points[:, None, None]) & (normal[rows, c] > 1e-3 * total[c])
+        loaded = at[:, 0] | at[:, 1]
+    else:
+        loaded = np.zeros((Q, look), dtype=bool)
+        chunk = max(1, (1 << 20) // max(P * look, 1))
+        for q0 in range(0, Q, chunk):
+            c = cols[q0:q0 + chunk]
+            at = (ident[:, c] == points[q0:q0 + chunk, None]) & (normal[:, c] > 1e-3 * total[c])
+            loaded[q0:q0 + chunk] = at.any(axis=0)
+    loaded &= inside
+    gap = (inside & ~loaded)[:, ::-1]
+    last_gap = np.where(gap.any(axis=1), look - 1 - gap.argmax(axis=1), -1)
+    return np.where(loaded[np.arange(Q), width - 1], lo + last_gap + 1, -1)
 
 
 def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndarray, normal: np.ndarray,
@@ -869,81 +870,109 @@ def _windows(events: list[tuple[int, int]], supports: np.ndarray, ident: np.ndar
 
     With ``owner`` (P,) (the link of each candidate point; planar bodies), a cantilever struck at
     its root (``_cantilevers``) is a base-excited oscillator on its servos: it springs back, no
-    floor contact there to absorb it (``_add_rebounds``). Momentum is unchanged over the event.
+    floor contact there to absorb it (``_rebounds``). Momentum is unchanged over the event.
+    Every event's rules are taken at once (arrays over the events); only the windows are built one
+    by one.
     """
-    out: list[list[Window]] = []
+    if not events:
+        return []
     impact = robot.handover
-    look = 8 * impact  # how far back a hand-over is looked for
-    held_all: np.ndarray | None = None
-    struck: list[_Struck] = []
     if not points_first:
         ident, normal = ident.T, normal.T
     P = ident.shape[0]
+    N = robot.frames.links
     # (a planar box body's low corners are its links' pairs by construction: ``low_corners``)
-    boxed = 2 * robot.frames.links == P and ((points_first and corners == 4) or bool(
+    boxed = 2 * N == P and ((points_first and corners == 4) or bool(
         np.all((ident >> 2) == np.arange(P)[:, None] // 2)))  # ident >= 0
-    # per event: the first and last loaded link after it (owners ascending: all at once)
-    spans = (_loaded_spans(events, owner, normal)
-             if owner is not None and events and bool(np.all(np.diff(owner) >= 0)) else None)
-    for i, (k1, k2) in enumerate(events):
-        if released is not None and released[i]:  # a release: over the elastic time before it
-            out.append([Window(max(0, k2 + 1 - impact), k2 + 1, 1.0)])
+    ev = np.array(events)
+    k1, k2 = ev[:, 0], ev[:, 1]
+    E = k1.size
+    rel = np.zeros(E, dtype=bool) if released is None else np.asarray(released, dtype=bool)
+    after, new, rocked = _new_points(supports, k1, k2, corners)
+    new &= ~rel[:, None]
+    # the points landed on that can have been handed the load: not the other corner of a rocked link
+    e, s = np.nonzero(new & ~rocked)
+    start = np.full(E, -1)
+    if e.size:
+        s0 = _handover_start(after[e, s], k1[e], 8 * impact, boxed, ident, normal)
+        ok = s0 >= 0
+        first = np.full(E, np.iinfo(np.int64).max)
+        np.minimum.at(first, e[ok], s0[ok])
+        start = np.where(first < np.iinfo(np.int64).max, first, -1)
+    # a support loaded for longer than the body's elastic time before the kink took the load
+    # over quasi-statically; for a shorter time, that share of the impulse is an impact
+    part = np.where(start >= 0, np.clip((k2 - start) / max(impact, 1), 0.0, 1.0), 0.0)
+    out: list[list[Window]] = []
+    spread = robot.spread
+    for k, s0, p, r in zip(k2.tolist(), start.tolist(), part.tolist(), rel.tolist(), strict=True):
+        if r:  # a release: over the elastic time before it
+            out.append([Window(max(0, k + 1 - impact), k + 1, 1.0)])
             continue
-        new = set(supports[k2].tolist()) - set(supports[k1 - 1].tolist()) - {-1}
-        rocked = {p // corners for p in supports[k1 - 1].tolist() if p >= 0} if corners else set()
-        start: int | None = None
-        if new:
-            if held_all is None:
-                held_all = normal > 1e-3 * normal.sum(axis=0)
-            start = _handover_start(new, rocked, corners, boxed, ident, held_all, max(0, k1 - look), k1)
-        # a support loaded for longer than the body's elastic time before the kink took the load
-        # over quasi-statically; for a shorter time, that share of the impulse is an impact
-        held = 0.0 if start is None else (k2 - start) / max(impact, 1)
-        part = min(max(held, 0.0), 1.0)
-        parts = [Window(k2, k2 + robot.spread, 1.0 - part)]
-        if start is not None and part > 0:
-            parts.append(Window(start, k2 + 1, part))
-        if owner is not None and part < 1.0 and REBOUND > 0:
-            ends = None if spans is None else spans[i]
-            for beyond, root in _cantilevers(new, owner, normal[:, k2], robot.frames.links, corners > 0, ends):
-                struck.append(_Struck(parts, k2, part, beyond, root))
+        parts = [Window(k, k + spread, 1.0 - p)]
+        if s0 >= 0 and p > 0:
+            parts.append(Window(s0, k + 1, p))
         out.append(parts)
-    if struck:  # the cantilevers' rebound windows, all at once
-        _add_rebounds(struck, robot)
+    if owner is not None and REBOUND > 0:
+        hit = ~rel & (part < 1.0) & new.any(axis=1)
+        if hit.any():
+            _rebounds(out, np.flatnonzero(hit), k2, part, after, new, owner, normal, robot, corners > 0)
     return out
 
 
-def _cantilevers(new: set, owner: np.ndarray, normal: np.ndarray, N: int, boxes: bool,
-                 span: tuple[int, int, bool] | None = None) -> list[tuple[np.ndarray, int]]:
-    """The cantilevers a landing strikes at their root: (links (N,) 1.0 on its links, root joint).
-
-    new: material identities of the points landed on (planar: box corner 4 k + 2 b_x + b_z, or
-    chain point); owner (P,) and normal (P,) N: the candidate points' links and loads after the
-    kink. A cantilever (the links head-side of the head-most loaded link, or tail-side of the
-    tail-most) is struck at its root when the point landed on is that link's corner next to the
-    root joint (a chain point: the root joint itself); landing at the support link's far end lifts
-    the root smoothly instead (no rebound; MuJoCo's tail end does not spring back where its head
-    end does). span: (first, last loaded link, any loaded) when already known.
-    """
-    if span is None:
-        loaded = owner[normal > 0]
-        span = (int(loaded.min()), int(loaded.max()), True) if loaded.size else (0, 0, False)
-    first, last, any_loaded = span
-    if not any_loaded or not new:
-        return []
-    if boxes:
-        head = first if any(p // 4 == first and (p // 2) % 2 == 1 for p in new) else 0
-        tail = last + 1 if any(p // 4 == last and (p // 2) % 2 == 0 for p in new) else N
-    else:  # chain point i: the head end of link i
-        head = min(new) if min(new) <= first else 0
-        tail = max(new) if max(new) >= last + 1 else N
+def _rebounds(out: list[list[Window]], at: np.ndarray, k2: np.ndarray, part: np.ndarray, after: np.ndarray,
+              new: np.ndarray, owner: np.ndarray, normal: np.ndarray, robot: _Robot, boxes: bool) -> None:
+    """Append to the windows ``out`` of the events ``at`` that strike a cantilever at its root
+    (``_cantilevers``) its rebound: its links take their impact share over a quarter period of its
+    swing (``_rebound_samples``) instead of the impact time, and ``REBOUND`` times that share
+    again, given back over the elastic time after."""
+    N = robot.frames.links
+    head, tail = _cantilevers(after[at], new[at], owner, normal[:, k2[at]], N, boxes)
     k = np.arange(N)
-    out = []
-    if head > 0:
-        out.append(((k < head).astype(float), head - 1))
-    if tail < N:
-        out.append(((k >= tail).astype(float), tail - 1))
-    return out
+    # the struck cantilevers in order: by event, the head end's before the tail end's
+    which = np.concatenate([np.flatnonzero(head > 0), np.flatnonzero(tail < N)])
+    is_tail = np.arange(which.size) >= np.count_nonzero(head > 0)
+    order = np.lexsort((is_tail, which))
+    which, is_tail = which[order], is_tail[order]
+    if which.size == 0:
+        return
+    root = np.where(is_tail, tail[which], head[which]) - 1
+    links = np.where(is_tail[:, None], k >= tail[which, None], k < head[which, None]).astype(float)
+    events = at[which]
+    swing = _rebound_samples(robot, links, root, k2[events])
+    for i, e, n in zip(range(which.size), events.tolist(), swing, strict=True):
+        kk, p, beyond = int(k2[e]), float(part[e]), links[i]
+        end = kk + n
+        kick = REBOUND * (1.0 - p)
+        out[e].extend([Window(kk, kk + robot.spread, p - 1.0, beyond), Window(kk, end, 1.0 - p + kick, beyond),
+                       Window(end, end + robot.handover, -kick, beyond)])
+
+
+def _cantilevers(after: np.ndarray, new: np.ndarray, owner: np.ndarray, normal: np.ndarray, N: int,
+                 boxes: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The cantilevers landings strike at their root: per event (E,), ``head`` (the links before it
+    are struck, root joint head - 1; 0: none) and ``tail`` (the links from it on, root tail - 1;
+    N: none).
+
+    after, new: (E, S) the points each event lands on and which are new (material identities;
+    planar: box corner 4 k + 2 b_x + b_z, or chain point); owner (P,) and normal (P, E) N: the
+    candidate points' links and loads after each kink. A cantilever (the links head-side of the
+    head-most loaded link, or tail-side of the tail-most) is struck at its root when the point
+    landed on is that link's corner next to the root joint (a chain point: the root joint itself);
+    landing at the support link's far end lifts the root smoothly instead (no rebound; MuJoCo's
+    tail end does not spring back where its head end does).
+    """
+    first, last, loaded = _loaded_spans(owner, normal)
+    some = loaded & new.any(axis=1)
+    if boxes:
+        link, ahead = after // 4, (after // 2) % 2 == 1
+        head = np.where((new & (link == first[:, None]) & ahead).any(axis=1), first, 0)
+        tail = np.where((new & (link == last[:, None]) & ~ahead).any(axis=1), last + 1, N)
+    else:  # chain point i: the head end of link i
+        lowest = np.where(new, after, np.iinfo(np.int64).max).min(axis=1)
+        highest = np.where(new, after, -1).max(axis=1)
+        head = np.where(lowest <= first, lowest, 0)
+        tail = np.where(highest >= last + 1, highest, N)
+    return np.where(some, head, 0), np.where(some, tail, N)
 
 
 def _rebound_samples(robot: _Robot, links: np.ndarray, root: np.ndarray, t: np.ndarray) -> list[int]:

@@ -198,25 +198,37 @@ def spikes(acc: np.ndarray, events: list[tuple[int, int]]) -> tuple[np.ndarray, 
 
 def deliver(smooth: np.ndarray, excess: np.ndarray, windows: list[list[Window]]) -> np.ndarray:
     """``impulse`` in two steps, second: ``spikes``' smooth motion with each kink's impulse
-    ``excess[i]`` delivered over its ``windows[i]`` (a new array)."""
+    ``excess[i]`` delivered over its ``windows[i]`` (a new array).
+
+    Each sample takes its windows' increments in window order (as one window at a time would add
+    them): the (sample, window) pairs sorted by sample, stably, are added a layer at a time -- every
+    sample's first window, then every second, ... -- each layer one gather and scatter of rows."""
     out = smooth.copy()
     T = out.shape[0]
-    spans = [(i, w, min(max(int(w.start), 0), T - 1)) for i, parts in enumerate(windows) for w in parts]
-    if not spans:
+    every = [w for parts in windows for w in parts]
+    if not every:
         return out
-    which = np.array([i for i, _, _ in spans])
-    w0 = np.array([a for _, _, a in spans])
-    w1 = np.array([min(max(int(w.stop), a + 1), T) for _, w, a in spans])
+    which = [i for i, parts in enumerate(windows) for _ in parts]
+    weighted = [(j, w.weight) for j, w in enumerate(every) if w.weight is not None]
+    w0 = np.clip(np.array([w.start for w in every], dtype=np.int64), 0, T - 1)
+    w1 = np.minimum(np.maximum(np.array([w.stop for w in every], dtype=np.int64), w0 + 1), T)
     length = w1 - w0
-    rate = np.array([w.share for _, w, _ in spans]) / length
     flat = out.reshape(T, -1)
+    rate = np.array([w.share for w in every], dtype=float) / length
     values = excess.reshape(excess.shape[0], -1)[which] * rate[:, None]  # (W, C): each window's increment
-    weights = [(j, w.weight) for j, (_, w, _) in enumerate(spans) if w.weight is not None]
-    if weights:
-        values[[j for j, _ in weights]] *= np.array([np.ravel(weight) for _, weight in weights])
-    # every window's samples in window order: np.add.at adds in that order, as a loop over them would
+    if weighted:
+        values[[j for j, _ in weighted]] *= np.concatenate([weight for _, weight in weighted],
+                                                           axis=None).reshape(len(weighted), -1)
+    # every window's samples, window by window; sorted by sample (stably: window order within one)
     rows = np.repeat(w0 - np.cumsum(length) + length, length) + np.arange(int(length.sum()))
-    np.add.at(flat, rows, np.repeat(values, length, axis=0))
+    order = np.argsort(rows, kind="stable")
+    rows = rows[order]
+    src = np.repeat(np.arange(length.size), length)[order]
+    firsts = np.flatnonzero(np.concatenate(([True], rows[1:] != rows[:-1])))
+    depth = np.diff(np.append(firsts, rows.size))  # windows over each sample
+    for layer in range(int(depth.max())):
+        at = firsts[depth > layer] + layer
+        flat[rows[at]] += values[src[at]]
     return out
 
 
