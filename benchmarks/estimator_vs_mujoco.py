@@ -19,6 +19,7 @@ was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 2
 peak), with the goal figures per case, per half and per gait family. ``--cache DIR`` keeps
 MuJoCo's side of each case (it does not depend on the estimator): a rerun then takes seconds.
 ``--damping servo`` runs MuJoCo with the servos' own damping (``DAMPINGS``) instead of gaitc.sim's.
+A spatial case's estimate starts from the floor normal MuJoCo's body settled on (``_settled_up``).
 
 For each case: MuJoCo's sustained peak torque per joint (torque averaged over the same window
 the estimator uses, 20 ms or one sample), the estimator's (stick friction), and their ratio
@@ -297,23 +298,29 @@ class Outcome:
         return self.share >= 0.9 and LOW <= self.largest <= HIGH
 
 
-def _simulated(case: Case, cache: Path | None, damping: str = "model") -> tuple[float, np.ndarray, int, float]:
-    """MuJoCo's side of a case: (servo strength used, sustained peaks (J,), saturated joints, CPU s).
-    With ``cache`` (a directory) the result is kept under a key of the case, the model's settings
-    and the mujoco version, so rerunning the matrix after an estimator change costs seconds."""
+def _cache_key(case: Case, damping: str = "model") -> str:
+    """The name of a case's MuJoCo side in ``--cache``: the case, the model's settings, mujoco's version."""
     import hashlib
-    import json
 
     import mujoco
 
     from gaitc.sim.mjcf import SimSettings
-    from gaitc.sim.run import simulate
 
     what = (case, STRENGTHS, DURATION, RAMP, RATE, SimSettings(), mujoco.__version__)
     if damping != "model":
         what += (damping,)
-    key = hashlib.sha256(repr(what).encode()).hexdigest()[:16]
-    path = None if cache is None else cache / f"{key}.json"
+    return hashlib.sha256(repr(what).encode()).hexdigest()[:16]
+
+
+def _simulated(case: Case, cache: Path | None, damping: str = "model") -> tuple[float, np.ndarray, int, float]:
+    """MuJoCo's side of a case: (servo strength used, sustained peaks (J,), saturated joints, CPU s).
+    With ``cache`` (a directory) the result is kept under a key of the case, the model's settings
+    and the mujoco version, so rerunning the matrix after an estimator change costs seconds."""
+    import json
+
+    from gaitc.sim.run import simulate
+
+    path = None if cache is None else cache / f"{_cache_key(case, damping)}.json"
     if path is not None and path.exists():
         d = json.loads(path.read_text())
         return d["strength"], np.array(d["peak"]), d["saturated"], d["seconds"]
@@ -333,11 +340,53 @@ def _simulated(case: Case, cache: Path | None, damping: str = "model") -> tuple[
     return out
 
 
+def floor_normal(quat) -> np.ndarray:
+    """(3,) the world's up, e_z, in the frame of a body whose orientation is the unit quaternion
+    ``quat`` (w, x, y, z; MuJoCo's order): R^T e_z, the third row of R."""
+    w, x, y, z = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
+    return np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
+
+
+def _settled_up(case: Case, profile, traj, cache: Path | None, damping: str = "model") -> list[float] | None:
+    """MuJoCo's floor normal in the head link's frame after its settle (the lie the run starts
+    from), for a spatial case; None for a planar one. Kept beside the case's MuJoCo side in ``cache``.
+
+    MuJoCo holds the first pose for ``SimSettings.settle`` from being put down upright; a first pose
+    that cannot lie on its belly (sidewinding #0: an arch standing 0.48 m high on its ends) falls
+    over and lands where its fall takes it (there upside down), which the estimator's rest, rolled
+    quasi-statically from upright, cannot know. The estimator is started from the same lie
+    (``outcome(up=)``), so that both run the gait on the same side of the body."""
+    import json
+
+    if FAMILIES[case.family][1] == "planar":
+        return None
+    path = None
+    if cache is not None:
+        key = _cache_key(case, damping)
+        path = cache / f"{key}.json"
+        if path.exists():
+            d = json.loads(path.read_text())
+            if "up" in d:
+                return d["up"]
+    from gaitc.sim import run as sim_run
+
+    up = [float(v) for v in floor_normal(sim_run.prepare(traj, profile, _settings(profile, damping)).start[3:7])]
+    if path is not None and path.exists():
+        d = json.loads(path.read_text())
+        d["up"] = up
+        path.write_text(json.dumps(d))
+    return up
+
+
 def run_case(case: Case, cache: Path | None = None, damping: str = "model") -> Outcome:
+    from gaitc.dynamics.estimator import figures, outcome
+
     strength, simulated, saturated, seconds = _simulated(case, cache, damping)
     profile = matrix_profile(case, strength)
     traj = matrix_trajectory(case, profile)
-    est = estimate(traj, profile, Environment.from_meta(traj.meta))
+    env = Environment.from_meta(traj.meta)
+    up = _settled_up(case, profile, traj, cache, damping)
+    est = figures(traj, env, "stick", 0.02, outcome(traj, profile, env, up=None if up is None else np.array(up)))
     rated = simulated >= RATED * simulated.max()
     return Outcome(case, simulated, est.peak_torque.copy(), rated, saturated, seconds,
                    profile.joints[0].servo.stall_torque)
