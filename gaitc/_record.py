@@ -111,6 +111,7 @@ def _put(cls: type, name: str, value: object) -> None:
 def _init(cls: type, fields: tuple[dataclasses.Field, ...], required: int) -> Callable[..., None]:
     """``__init__(self, field, ..., field=default, ...)``: each field set in order, then ``__post_init__``."""
     names = tuple(f.name for f in fields)
+    position = {name: i for i, name in enumerate(names)}
     count = len(names)
     #: the fields with a default, in order: (default or factory, whether it is a factory)
     tail: tuple[tuple[Any, bool], ...] = tuple(
@@ -124,9 +125,9 @@ def _init(cls: type, fields: tuple[dataclasses.Field, ...], required: int) -> Ca
         """The fields' values, in order, from positional and keyword arguments (TypeError as Python's)."""
         given = len(args)
         for name in kwargs:  # in the order CPython reports: keywords, then too many, then missing
-            if name not in names:
+            if name not in position:
                 raise TypeError(f"{where} got an unexpected keyword argument {name!r}")
-            if names.index(name) < given:
+            if position[name] < given:
                 raise TypeError(f"{where} got multiple values for argument {name!r}")
         if given > count:
             takes = f"from {required + 1} to {count + 1} positional arguments" if tail else (
@@ -147,17 +148,56 @@ def _init(cls: type, fields: tuple[dataclasses.Field, ...], required: int) -> Ca
                 values.append(default() if factory else default)
         return tuple(values)
 
-    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
-        if kwargs or not required <= len(args) <= count:
-            args = bound(args, kwargs)
-        elif len(args) < count:
-            args += tuple([default() if factory else default for default, factory in tail[len(args) - required:]])
-        for name, value in zip(names, args, strict=True):
-            put(self, name, value)
-        if post_init:
-            self.__post_init__()
+    #: without factories, the defaults a call of n positional arguments leaves to fill in
+    pads = None if any(factory for _, factory in tail) else {
+        n: tuple(default for default, _ in tail[n - required:]) for n in range(required, count)}
+
+    def values(args: tuple, kwargs: dict[str, Any]) -> tuple:
+        """Every field's value, in order (a call that is not one positional argument per field)."""
+        if not kwargs:
+            if pads is not None:
+                pad = pads.get(len(args))
+                if pad is not None:
+                    return args + pad
+            elif required <= len(args) < count:
+                return args + tuple([default() if factory else default for default, factory in
+                                     tail[len(args) - required:]])
+        elif not args and len(kwargs) == count and all(name in kwargs for name in names):
+            return tuple([kwargs[name] for name in names])  # every field by keyword (dataclasses.replace)
+        return bound(args, kwargs)
+
+    if _plain_attributes(cls, names):
+        def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+            if kwargs or len(args) != count:
+                args = values(args, kwargs)
+            self.__dict__.update(zip(names, args, strict=False))  # as object.__setattr__ of each (lengths equal)
+            if post_init:
+                self.__post_init__()
+    else:
+        def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+            if kwargs or len(args) != count:
+                args = values(args, kwargs)
+            for name, value in zip(names, args, strict=False):
+                put(self, name, value)
+            if post_init:
+                self.__post_init__()
 
     return __init__
+
+
+def _plain_attributes(cls: type, names: tuple[str, ...]) -> bool:
+    """Whether setting each field is putting it into the instance's ``__dict__``: no slots, and no
+    field's name a data descriptor (a property, a slot) of the class or a base."""
+    if any("__slots__" in base.__dict__ for base in cls.__mro__):
+        return False
+    for name in names:
+        for base in cls.__mro__:
+            if name in base.__dict__:
+                kind = type(base.__dict__[name])
+                if hasattr(kind, "__set__") or hasattr(kind, "__delete__"):
+                    return False
+                break
+    return True
 
 
 class _Signature:

@@ -207,6 +207,29 @@ def test_a_subclass_record_extends_its_base_as_a_dataclass_does():
     assert facts[0] == facts[1]
 
 
+def test_a_field_over_a_data_descriptor_is_set_through_it():
+    """object.__setattr__ (what a frozen dataclass's __init__ calls) goes through a base's property."""
+    seen: list = []
+
+    class Base:
+        @property
+        def a(self):
+            return self.__dict__["_a"]
+
+        @a.setter
+        def a(self, value):
+            seen.append(value)
+            self.__dict__["_a"] = value * 2
+
+    facts = []
+    for decorate in (dataclass(frozen=True), record):
+        seen.clear()
+        cls = decorate(type("C", (Base,), {"__annotations__": {"a": "int", "b": "int"}, "b": 1, "__doc__": "C."}))
+        obj = cls(5)
+        facts.append((obj.a, obj.b, vars(obj), list(seen)))
+    assert facts[0] == facts[1] == (10, 1, {"_a": 10, "b": 1}, [5])
+
+
 def test_what_a_record_cannot_be_is_refused():
     for body in ('class C:\n    """kw only."""\n    a: int = field(default=1, kw_only=True)\n',
                  'class C:\n    """not in init."""\n    a: int = field(default=1, init=False)\n',
