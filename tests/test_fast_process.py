@@ -224,3 +224,20 @@ def test_the_check_path_compiles_no_dataclass():
     assert "check passed" in proc.stdout
     compiled = proc.stderr.rpartition("COMPILED ")[2].split()
     assert [name for name in compiled if name.startswith("gaitc")] == []
+
+
+def test_exit_skips_the_collection_of_what_lives_to_the_end_but_not_young_garbage():
+    """The interpreter's shutdown collections walked every live object (~20 ms of a short check);
+    gaitc freezes them at exit (gc.freeze), after collecting the young garbage, whose finalizers
+    still run."""
+    code = ("import atexit, gc, sys\n"
+            "atexit.register(lambda: sys.__stderr__.write('\\nFROZEN %d\\n' % gc.get_freeze_count()))\n"
+            "from gaitc.cli import main\n"
+            "try:\n    main(['check', 'sim16-wave'])\nexcept SystemExit:\n    pass\n"
+            "class Cycle:\n"
+            "    def __del__(self):\n        sys.__stderr__.write('\\nFINALIZED\\n')\n"
+            "c = Cycle()\nc.me = c\ndel c\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert "check passed" in proc.stdout and proc.returncode == 0
+    assert "FINALIZED" in proc.stderr
+    assert int(proc.stderr.rpartition("FROZEN ")[2].split()[0]) > 10_000

@@ -10,8 +10,10 @@ message and an exit code; a traceback appears only with ``GAITC_DEBUG=1``.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import errno
+import gc
 import importlib
 import importlib.util
 import inspect
@@ -111,11 +113,30 @@ def main(argv: list[str] | None = None) -> None:
     from gaitc.files import fileio
 
     keep_freed_memory()  # the checks' large temporaries: reuse the heap instead of faulting pages in
+    _no_collection_at_exit()
     fileio.forget_inputs()
     debug = os.environ.get("GAITC_DEBUG") == "1"
     with std_streams():
         code = _run(argv, debug)
     sys.exit(code)
+
+
+def _no_collection_at_exit() -> None:
+    """At the interpreter's exit, first collect the young garbage, then freeze what is left
+    (``gc.freeze``): the collections of the interpreter's shutdown then skip every object still
+    alive (numpy's, the modules', the run's), whose memory goes back to the system with the
+    process anyway; they walked them all, ~20 ms of a short check's ~300. Registered once."""
+    if _at_exit not in _registered:
+        _registered.append(_at_exit)
+        atexit.register(_at_exit)
+
+
+def _at_exit() -> None:
+    gc.collect(1)  # recent cyclic garbage (what may still hold a finalizer that matters) is collected
+    gc.freeze()
+
+
+_registered: list = []
 
 
 def _run(argv: list[str] | None, debug: bool) -> int:
