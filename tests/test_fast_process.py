@@ -144,7 +144,7 @@ def test_check_imports_one_kind_one_target_and_neither_rich_nor_metadata():
     kinds = {m for m in modules if m.startswith("gaitc.kinds.")}
     assert kinds <= {"gaitc.kinds.traveling_wave", "gaitc.kinds.serpenoid"}
     assert not {m for m in modules if m == "rich" or m.startswith(("rich.", "importlib.metadata"))}
-    assert not modules & {"statistics", "secrets", "difflib", "json", "csv"}  # each ms to import, none needed here
+    assert not modules & {"statistics", "secrets", "difflib", "json", "csv", "hashlib"}  # ms each, none needed
     assert "gaitc.files.sequence_io" not in modules  # a gait, not a compiled sequence
     heavy = ("matplotlib", "mujoco", "serial", "distributed", "scipy", "gaitc.sim", "gaitc.analysis", "gaitc.plot",
              "gaitc.emulate", "gaitc.stream.session", "gaitc.files.profile_io")
@@ -241,3 +241,21 @@ def test_exit_skips_the_collection_of_what_lives_to_the_end_but_not_young_garbag
     assert "check passed" in proc.stdout and proc.returncode == 0
     assert "FINALIZED" in proc.stderr
     assert int(proc.stderr.rpartition("FROZEN ")[2].split()[0]) > 10_000
+
+
+def test_the_file_digest_is_sha256_with_or_without_the_interpreters_own_module(monkeypatch):
+    import hashlib
+
+    from gaitc.files.source import sha256_hex
+
+    data = bytes(range(256)) * 37
+    assert sha256_hex(data) == hashlib.sha256(data).hexdigest()
+    real = importlib.import_module
+
+    def without_own(name, *args):
+        if name in ("_sha2", "_sha256"):
+            raise ImportError(name)
+        return real(name, *args)
+
+    monkeypatch.setattr(importlib, "import_module", without_own)
+    assert sha256_hex(data) == hashlib.sha256(data).hexdigest() and sha256_hex(b"") == hashlib.sha256(b"").hexdigest()

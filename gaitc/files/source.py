@@ -14,7 +14,7 @@ naming the place.
 
 from __future__ import annotations
 
-import hashlib
+import importlib
 import math
 import os
 import re
@@ -464,7 +464,21 @@ def load_yaml_text(text: str, file: str) -> object:
 def read_yaml(path: str | Path) -> tuple[object, str]:
     """The parsed YAML file at ``path`` and the SHA-256 (hex) of the bytes it was parsed from."""
     data = read_bounded(path, MAX_FILE_BYTES)
-    return load_yaml_text(decode_text(data, str(path)), str(path)), hashlib.sha256(data).hexdigest()
+    return load_yaml_text(decode_text(data, str(path)), str(path)), sha256_hex(data)
+
+
+def sha256_hex(data: bytes) -> str:
+    """The SHA-256 of ``data`` in hex, from the interpreter's own module where it has one (as the
+    standard library's ``random`` takes its SHA-512): importing hashlib loads OpenSSL, ~3 ms of a
+    check's start, for a digest of a few kB."""
+    for name in ("_sha2", "_sha256"):  # Python 3.12+, 3.10-3.11
+        try:
+            return str(importlib.import_module(name).sha256(data).hexdigest())
+        except ImportError:
+            continue
+    import hashlib  # an interpreter built without its own SHA-2
+
+    return hashlib.sha256(data).hexdigest()
 
 
 def load_yaml_file(path: str | Path) -> object:
