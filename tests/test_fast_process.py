@@ -259,3 +259,24 @@ def test_the_file_digest_is_sha256_with_or_without_the_interpreters_own_module(m
 
     monkeypatch.setattr(importlib, "import_module", without_own)
     assert sha256_hex(data) == hashlib.sha256(data).hexdigest() and sha256_hex(b"") == hashlib.sha256(b"").hexdigest()
+
+
+def test_printable_escapes_what_the_former_control_pattern_did():
+    """printable's translation table against the regular expression it replaced (the oracle),
+    over every code point, with and without newlines kept."""
+    import re
+
+    from gaitc.cli.output import printable
+
+    control = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+
+    def escape(m: re.Match[str]) -> str:
+        c = m.group()
+        return {"\t": "\\t", "\n": "\\n", "\r": "\\r"}.get(c) or (
+            f"\\x{ord(c):02x}" if ord(c) < 0x100 else f"\\u{ord(c):04x}")
+
+    every = "".join(chr(c) for c in range(0x110000) if not 0xD800 <= c < 0xE000)
+    assert printable(every) == control.sub(escape, every)
+    text = "a\nb\x1b[31m\r\n\u202e\tz\n"
+    assert printable(text, keep_newlines=True) == "\n".join(control.sub(escape, line) for line in text.split("\n"))
+    assert printable(3) == "3"

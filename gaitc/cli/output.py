@@ -13,19 +13,21 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-import re
 import sys
 from collections.abc import Iterator
 from typing import Any
 
-# C0 and C1 controls, DEL, and the Unicode line separators and bidirectional overrides
-_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
 
-
-def _escape(m: re.Match[str]) -> str:
-    c = m.group()
+def _escape(c: str) -> str:
     return {"\t": "\\t", "\n": "\\n", "\r": "\\r"}.get(c) or (
         f"\\x{ord(c):02x}" if ord(c) < 0x100 else f"\\u{ord(c):04x}")
+
+
+# C0 and C1 controls, DEL, and the Unicode line separators and bidirectional overrides, each to its
+# escape (a translation table: a regular expression of these ranges took ~0.6 ms to compile)
+_CONTROLS = [*range(0x00, 0x20), *range(0x7F, 0xA0), 0x2028, 0x2029, *range(0x202A, 0x202F), *range(0x2066, 0x206A)]
+_ESCAPES = {code: _escape(chr(code)) for code in _CONTROLS}
+_ESCAPES_BUT_NEWLINE = {code: text for code, text in _ESCAPES.items() if code != ord("\n")}
 
 
 def printable(text: object, keep_newlines: bool = False) -> str:
@@ -33,10 +35,7 @@ def printable(text: object, keep_newlines: bool = False) -> str:
 
     keep_newlines: keep line breaks (a multi-line message), escaping everything else.
     """
-    s = str(text)
-    if keep_newlines:
-        return "\n".join(_CONTROL.sub(_escape, line) for line in s.split("\n"))
-    return _CONTROL.sub(_escape, s)
+    return str(text).translate(_ESCAPES_BUT_NEWLINE if keep_newlines else _ESCAPES)
 
 
 def markup(text: object) -> str:

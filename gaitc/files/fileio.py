@@ -35,7 +35,7 @@ from typing import Any
 from gaitc.errors import GaitcError, HardwareError, InputError
 
 STALE_AGE_S = 24 * 3600.0  # a temporary this old is stale whoever made it
-_TEMP = re.compile(r"^\..+\.gaitc-(\d+)-[0-9a-f]+\.tmp$")
+_TEMP = r"^\..+\.gaitc-(\d+)-[0-9a-f]+\.tmp$"  # a temporary's name (compiled when first matched)
 _MAX_LINKS = 40
 
 _inputs: dict[tuple[int, int], str] = {}  # (st_dev, st_ino) of every file read in this run -> its path
@@ -136,12 +136,12 @@ def check_output(path: str | Path, *, overwrite: bool = True) -> None:
             raise environment_error(exc, text) from None
 
 
-_OWN_FD = re.compile(r"^/(?:dev/fd|proc/self/fd|proc/thread-self/fd|proc/(\d+)/fd)/(\d+)$|^/dev/std(out|err)$")
+_OWN_FD = r"^/(?:dev/fd|proc/self/fd|proc/thread-self/fd|proc/(\d+)/fd)/(\d+)$|^/dev/std(out|err)$"  # re caches it
 
 
 def _own_fd(path: str) -> int | None:
     """The descriptor ``path`` names in this process (/dev/stdout, /dev/fd/N, /proc/self/fd/N), else None."""
-    m = _OWN_FD.match(os.path.abspath(path))
+    m = re.match(_OWN_FD, os.path.abspath(path))
     if m is None or (m.group(1) is not None and int(m.group(1)) != os.getpid()):
         return None
     return int(m.group(2)) if m.group(2) is not None else (1 if m.group(3) == "out" else 2)
@@ -333,7 +333,7 @@ def remove_stale(folder: str | Path, now: float | None = None) -> list[str]:
     now = time.time() if now is None else now
     with contextlib.suppress(OSError):
         for entry in os.scandir(folder):
-            m = _TEMP.match(entry.name)
+            m = re.match(_TEMP, entry.name)
             if m is None:
                 continue
             pid = int(m.group(1))
