@@ -7,6 +7,7 @@
     python benchmarks/estimator_vs_mujoco.py --variants "flapping #0"
     python benchmarks/estimator_vs_mujoco.py --diagnostic [--cache DIR]
     python benchmarks/estimator_vs_mujoco.py --stiffness "wave (planar) #107" [--cache DIR]
+    python benchmarks/estimator_vs_mujoco.py --bending [--cache DIR]
 
 ``--series CASE``: one matrix case step by step around its largest sustained peak (``series``);
 ``--variants CASE``: the case's MuJoCo side with its servo damping, contact softness and time step
@@ -14,6 +15,9 @@ changed one at a time (``variants``). ``--diagnostic``: eight planar waves drawn
 from another seed (numbered #100-#107, half "diagnostic"; not part of the matrix), for finding what
 makes the estimator read low without looking at the held-out half; ``--stiffness CASE``: a case
 with its servos' yield at stall x0.25, x1 and x4 in both engines. CASE is a matrix or diagnostic case.
+``--bending``: the waves the planar path computes (tuning half and diagnostic cases) with each
+strike delivered as the rigid rest does (the estimator's default) and as the chain's bending on its
+servos (``gaitc.dynamics.estimator.BENDING``).
 ``--matrix``: the fidelity matrix of issue 12 (``MATRIX``, below): bodies and gaits the estimator
 was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 20 ms sustained
 peak), with the goal figures per case, per half and per gait family. ``--cache DIR`` keeps
@@ -469,6 +473,31 @@ def stiffness(name: str, cache: Path | None = None) -> None:
 
 
 
+def bending(cache: Path | None = None) -> None:
+    """``--bending``: the planar-path waves of the tuning half and the diagnostic cases with the
+    strikes delivered rigidly (the default) and through the chain's bending (``BENDING``)."""
+    from gaitc.dynamics import estimator
+
+    cases = [c for c in matrix_cases() + diagnostic_cases()
+             if c.family.startswith("wave") and c.half in ("tuning", "diagnostic")]
+    print("| case | half | within 25 %: rigid / bending | largest joint: rigid / bending |\n|---|---|---|---|")
+    counts = np.zeros((2, 2), dtype=int)
+    for case in cases:
+        rows = []
+        for k, on in enumerate((False, True)):
+            estimator.BENDING = on
+            try:
+                o = run_case(case, cache)
+            finally:
+                estimator.BENDING = False
+            within = int(round(o.share * o.rated.sum()))
+            counts[k] += (within, int(o.rated.sum()))
+            rows.append((within, int(o.rated.sum()), o.largest))
+        (w0, n, l0), (w1, _, l1) = rows
+        print(f"| {case.label} | {case.half} | {w0} / {w1} of {n} | {l0:.2f} / {l1:.2f} |", flush=True)
+    print(f"\njoints within 25 %: rigid {counts[0, 0]} of {counts[0, 1]}, bending {counts[1, 0]} of {counts[1, 1]}")
+
+
 def _case_body(name: str):
     """The matrix case called ``name`` with its profile and trajectory, or None (said on stdout)."""
     case = find_case(name)
@@ -591,6 +620,9 @@ def main() -> None:
     cache = Path(args[args.index("--cache") + 1]) if "--cache" in args else None
     if "--diagnostic" in args:
         diagnostic(cache)
+        return
+    if "--bending" in args:
+        bending(cache)
         return
     if "--stiffness" in args:
         stiffness(args[args.index("--stiffness") + 1], cache)

@@ -34,6 +34,7 @@ from typing import Literal
 import numpy as np
 
 from gaitc._record import record
+from gaitc.dynamics import bending as bd
 from gaitc.dynamics import friction as fr
 from gaitc.dynamics._vec import cross, mv
 from gaitc.dynamics.contact import (
@@ -77,6 +78,10 @@ SAG_REACH = 0.025
 #: how much of its impact a cantilever struck at its root (the free end beyond the outermost
 #: support) springs back with on its servos' springs: 1 for undamped servos, the upper bound
 REBOUND = 1.0
+#: replace the rigid rest's delivery of each planar strike by the chain's bending on its servos
+#: (``_planar_bending``, ``gaitc.dynamics.bending``). Measured (docs/dynamics.md, "The chain's
+#: bending at a strike"), not used by default: ``benchmarks/estimator_vs_mujoco.py --bending``
+BENDING = False
 
 
 @record
@@ -265,6 +270,21 @@ def elastic_time(frames: Frames, inertia: np.ndarray, compliance: np.ndarray) ->
         tail = float(m[j + 1:] @ (centres[j + 1:] - x) ** 2 + inertia[j + 1:, 1].sum())
         best = max(best, math.pi * math.sqrt(min(head, tail) * compliance[j]))
     return best
+
+
+def _side_inertia(robot: _Robot) -> np.ndarray:
+    """(J,) kg m^2 the inertia of the lighter side of the straight body about each joint."""
+    f = robot.frames
+    l, m = f.lengths, f.masses
+    ends = np.concatenate([[0.0], np.cumsum(l)])
+    centres = 0.5 * (ends[:-1] + ends[1:])
+    out = np.zeros(f.links - 1)
+    for j in range(f.links - 1):
+        x = ends[j + 1]
+        head = float(m[: j + 1] @ (x - centres[: j + 1]) ** 2 + robot.inertia[: j + 1, 1].sum())
+        tail = float(m[j + 1:] @ (centres[j + 1:] - x) ** 2 + robot.inertia[j + 1:, 1].sum())
+        out[j] = min(head, tail)
+    return out
 
 
 def _impact_samples(frames: Frames, inertia: np.ndarray, compliance: np.ndarray, dt: float) -> int:
@@ -609,8 +629,18 @@ def _planar_motion_loads(rest: _PlanarRest, motion: np.ndarray) -> _PlanarLoads:
     return _planar_loads(rest, motion[:N] + motion[3 * N], motion[N:2 * N], motion[2 * N:3 * N])
 
 
-def _planar_pass_b(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA,
-                   imp: _PlanarImpulses) -> tuple[Split, _PlanarLoads]:
+@record(eq=False, repr=False)
+class _PlanarPassB:
+    """Pass B's results: the normal forces with the impacts (``split``) and without (``calm``),
+    and the loads of the motion with them (``loads``) and without (``calm_loads``)."""
+
+    split: Split
+    loads: _PlanarLoads
+    calm: np.ndarray  # (P, T) N
+    calm_loads: _PlanarLoads
+
+
+def _planar_pass_b(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA, imp: _PlanarImpulses) -> _PlanarPassB:
     """Pass B, warm-started: the elastic split takes the sustained load and the hand-overs (slow
     enough for the body to follow); an impact's impulse is taken where the body rests (``_struck``)."""
     loads_c = _planar_motion_loads(rest, imp.calm)
@@ -623,12 +653,60 @@ def _planar_pass_b(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA,
     struck = np.ascontiguousarray(struck.T)
     if bad.size:  # the resting supports cannot take it without pulling: the elastic split of it all
         struck[:, bad] = _planar_split_at(rest, robot, loads, split, bad).normal
-    return dataclasses.replace(split, normal=struck), loads
+    return _PlanarPassB(dataclasses.replace(split, normal=struck), loads, split.normal, loads_c)
+
+
+def _planar_bending(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA, imp: _PlanarImpulses,
+                    b: _PlanarPassB) -> np.ndarray:
+    """(J, T) N m: what the chain's bending on its servos changes in the joint torques at the
+    strikes (``bending``): each impact's torque as the rigid rest delivers it (the loads of the
+    impulse and the floor's impulsive forces, its horizontal part where the normal part lands)
+    replaced by the supported chain's damped bending response to the same velocity change."""
+    N, T, dt = robot.frames.links, robot.frames.samples, robot.dt
+    dN = b.split.normal - b.calm
+    dFx = b.loads.Fx - b.calm_loads.Fx
+    push = np.maximum(dN, 0.0)
+    total = push.sum(axis=0)
+    dF = push * np.divide(dFx, total, out=np.zeros_like(dFx), where=total > 0)
+    h, X, owner, partner = rest.h, rest.X, rest.owner, rest.partner
+    ext_x = _line_to_links(dF, owner, partner, N)
+    ext_z = _line_to_links(dN, owner, partner, N)
+    ext_m = _line_to_links(-h * dF - X * dN, owner, partner, N)
+    rigid = planar_sweep(b.loads.fx - b.calm_loads.fx - ext_x, b.loads.fz - b.calm_loads.fz - ext_z,
+                         b.loads.mom - b.calm_loads.mom - ext_m, rest.ox, rest.oz, rest.pitch_joint)
+    out = -rigid
+    flexes = rest.pitch_joint & (robot.compliance > 0)
+    joints = np.flatnonzero(flexes)
+    if joints.size == 0:
+        return out
+    kp = 1.0 / robot.compliance[joints]
+    kv = 2.0 * np.sqrt(kp * (_side_inertia(robot)[joints] + bd.ARMATURE))  # as gaitc.sim's default
+    m, Iy = rest.m[:, 0], rest.Iy[:, 0]
+    rock = rest.rock
+    assert rock.a is not None and rock.b is not None, "settle_planar follows a support pair"
+    for i, ((_, k2), parts) in enumerate(zip(rest.events, imp.windows, strict=True)):
+        share = sum(w.share for w in parts if w.start >= k2 and w.weight is None)
+        if share <= 0:
+            continue
+        cx, cz, jx, jz = rest.com_x[:, k2], rest.com_z[:, k2], rest.jx[:, k2], rest.jz[:, k2]
+        M, Jv = bd.chain_matrices(cx, cz, m, Iy, jx, jz, flexes)
+        # the rigid rest's change of velocity at the kink (its impact share): a rigid motion,
+        # fitted to every link's change of a_x, a_z, alpha
+        cols = np.concatenate([Jv[:, 0, :3], Jv[:, 1, :3], np.tile([[0.0, 0.0, 1.0]], (N, 1))])
+        du = np.zeros(M.shape[0])
+        du[:3] = np.linalg.lstsq(cols, a.excess[i, :3 * N] * (dt * share), rcond=None)[0]
+        # held: the points the rest stands on after the strike
+        on = np.flatnonzero((rest.ident[:, k2] == rock.a[k2]) | (rest.ident[:, k2] == rock.b[k2]))
+        G = bd.point_rows(X[on, k2], rest.Z[on, k2], owner[on], cx, cz, jx, jz, flexes)
+        resp = bd.strike(M, G, du, kp, kv, joints)
+        L = min(T - k2, max(1, int(math.ceil(min(bd.LONGEST, 5.0 * resp.decay) / dt))))
+        out[joints, k2:k2 + L] += resp.averaged(0.0, dt, L)
+    return out
 
 
 def _planar_outcome(rest: _PlanarRest, robot: _Robot, model: str, split: Split, loads: _PlanarLoads,
                     sup: _LineSupports, sol: fr.LineFriction, travel: np.ndarray,
-                    windows: list[list[Window]]) -> _Outcome:
+                    windows: list[list[Window]], bend: np.ndarray | None = None) -> _Outcome:
     """The floor's forces on the links (rest frame = floor frame here, moments about the CoG), the
     chapter model's pull at the head, what the contact could not balance, and the joint torques."""
     T, N = robot.frames.samples, robot.frames.links
@@ -655,6 +733,9 @@ def _planar_outcome(rest: _PlanarRest, robot: _Robot, model: str, split: Split, 
     fxe, fze = loads.fx - ext_x, loads.fz - ext_z
     mome = loads.mom - ext_m
     head, tail = planar_sweep(fxe, fze, mome, rest.ox, rest.oz, rest.pitch_joint, "both")
+    if bend is not None:  # the chain's bending at its strikes (``_planar_bending``)
+        head += bend
+        tail += bend
     # the CoG in the floor frame: over the rest frame's origin, moved along X by the travel
     cog_world = np.zeros((T, 3))
     cog_world[:, 0], cog_world[:, 2] = travel, h
@@ -692,9 +773,10 @@ def _planar(env: Environment, model: str, robot: _Robot, pitch: np.ndarray) -> _
     rest = _planar_rest(env, robot, pitch)
     a = _planar_pass_a(rest, robot, env, model)
     imp = _planar_impulses(rest, robot, a)
-    split, loads = _planar_pass_b(rest, robot, a, imp)
-    sup, sol = _planar_friction(rest, robot, model, env.friction, split, loads.Fx, a.start)
-    return _planar_outcome(rest, robot, model, split, loads, sup, sol, a.travel, imp.windows)
+    b = _planar_pass_b(rest, robot, a, imp)
+    sup, sol = _planar_friction(rest, robot, model, env.friction, b.split, b.loads.Fx, a.start)
+    return _planar_outcome(rest, robot, model, b.split, b.loads, sup, sol, a.travel, imp.windows,
+                           _planar_bending(rest, robot, a, imp, b) if BENDING else None)
 
 
 def _second_difference(x: np.ndarray, dt: float) -> np.ndarray:
