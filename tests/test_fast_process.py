@@ -280,3 +280,21 @@ def test_printable_escapes_what_the_former_control_pattern_did():
     text = "a\nb\x1b[31m\r\n\u202e\tz\n"
     assert printable(text, keep_newlines=True) == "\n".join(control.sub(escape, line) for line in text.split("\n"))
     assert printable(3) == "3"
+
+
+@pytest.mark.parametrize("given", [None, "3"])
+def test_the_process_asks_for_one_blas_thread_unless_the_user_set_a_count(given):
+    """A second BLAS thread spun after each threaded call (~40 ms of CPU of a short check): gaitc
+    sets the BLAS thread count to 1 before numpy loads, unless the environment sets one."""
+    from gaitc.cli import BLAS_THREADS
+
+    code = ("import atexit, os, sys\n"
+            f"atexit.register(lambda: sys.__stderr__.write('\\nBLAS ' + ' '.join(os.environ.get(n, '-') "
+            f"for n in {BLAS_THREADS!r})))\n"
+            "from gaitc.cli import main\nmain(['check', 'sim16-wave'])\n")
+    env = {k: v for k, v in os.environ.items() if k not in BLAS_THREADS}
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
+    assert "check passed" in proc.stdout
+    assert proc.stderr.rpartition("BLAS ")[2].split() == [given or "1", "1"]

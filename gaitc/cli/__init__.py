@@ -112,6 +112,7 @@ def main(argv: list[str] | None = None) -> None:
     from gaitc.cli.output import std_streams
     from gaitc.files import fileio
 
+    _one_blas_thread()
     keep_freed_memory()  # the checks' large temporaries: reuse the heap instead of faulting pages in
     _no_collection_at_exit()
     fileio.forget_inputs()
@@ -119,6 +120,20 @@ def main(argv: list[str] | None = None) -> None:
     with std_streams():
         code = _run(argv, debug)
     sys.exit(code)
+
+
+#: the BLAS libraries numpy may be built on, and the variable each reads its thread count from
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _one_blas_thread() -> None:
+    """One BLAS thread unless the user says otherwise, set before numpy loads its BLAS: gaitc's
+    arrays are batches of small products and solves, where a second BLAS thread only spins after
+    each threaded call (~40 ms CPU of a ~300 ms check on two cores; the same numbers either way).
+    The variables are inherited by the processes gaitc starts (sweep workers: one thread each)."""
+    if "numpy" not in sys.modules:
+        for name in BLAS_THREADS:
+            os.environ.setdefault(name, "1")
 
 
 def _no_collection_at_exit() -> None:
