@@ -3,9 +3,10 @@
 The rest (``contact``, ``tipping``) moves the body as the commanded shape, rigid: where it strikes
 the floor its velocity changes within a sample and every joint carries its share of that change at
 once. A chain of rigid links joined by servos is not rigid: each servo is a torsional spring
-``kp = stall torque / stall deflection`` with a damper ``kv`` (its deviation from the command gives
-``tau = -kp delta - kv delta'``). At a strike the points the body comes to rest on stop at once
-(the floor is far stiffer than the servos), but the links' hinges give: the body's velocity jumps
+``kp = stall torque / stall deflection`` with a damper ``kv`` (``gaitc.dynamics.servo``; a deviation
+delta from the command gives ``tau = -kp delta - kv delta'``). At a strike the points the body
+comes to rest on stop at once (the floor is far stiffer than the servos), but the links' hinges
+give: the body's velocity jumps
 to the one with the supports held and the joints free, the least change in the body's kinetic
 metric (the impulse-momentum law of a hinged chain), and the joints then take the rest of the
 change through their springs, in the chain's bending modes about those supports:
@@ -183,5 +184,3 @@ def rigid_torques(M: np.ndarray, G: np.ndarray, du: np.ndarray) -> np.ndarray:
 
 #: s, longest a strike's bending is followed (its slowest mode's five time constants, at most this)
 LONGEST = 0.5
-#: kg m^2, the servo's rotor inertia reflected at the joint (as the simulation's armature)
-ARMATURE = 1e-4

@@ -36,6 +36,7 @@ import numpy as np
 from gaitc._record import record
 from gaitc.dynamics import bending as bd
 from gaitc.dynamics import friction as fr
+from gaitc.dynamics import servo
 from gaitc.dynamics._vec import cross, mv
 from gaitc.dynamics.contact import (
     FLOOR_SINK,
@@ -216,6 +217,7 @@ class _Robot:
     handover: int  # samples: a support taking load for longer than this before a kink hands over
     reach: float  # m
     k0: float  # N/m per m of body: the floor's stiffness
+    profile: Profile  # (its servos' damping, read where the bending at strikes needs it)
 
 
 def _robot(profile: Profile, frames: Frames, dt: float) -> _Robot:
@@ -229,7 +231,7 @@ def _robot(profile: Profile, frames: Frames, dt: float) -> _Robot:
     length = float(frames.lengths.sum())
     return _Robot(frames, inertia, compliance, mass, dt, _impact_samples(frames, inertia, compliance, dt),
                   handover, SAG_REACH * length,
-                  mass * 9.81 / (FLOOR_SINK * float(np.mean(frames.lengths))))
+                  mass * 9.81 / (FLOOR_SINK * float(np.mean(frames.lengths))), profile)
 
 
 def impact_time(frames: Frames, inertia: np.ndarray, compliance: np.ndarray) -> float:
@@ -270,21 +272,6 @@ def elastic_time(frames: Frames, inertia: np.ndarray, compliance: np.ndarray) ->
         tail = float(m[j + 1:] @ (centres[j + 1:] - x) ** 2 + inertia[j + 1:, 1].sum())
         best = max(best, math.pi * math.sqrt(min(head, tail) * compliance[j]))
     return best
-
-
-def _side_inertia(robot: _Robot) -> np.ndarray:
-    """(J,) kg m^2 the inertia of the lighter side of the straight body about each joint."""
-    f = robot.frames
-    l, m = f.lengths, f.masses
-    ends = np.concatenate([[0.0], np.cumsum(l)])
-    centres = 0.5 * (ends[:-1] + ends[1:])
-    out = np.zeros(f.links - 1)
-    for j in range(f.links - 1):
-        x = ends[j + 1]
-        head = float(m[: j + 1] @ (x - centres[: j + 1]) ** 2 + robot.inertia[: j + 1, 1].sum())
-        tail = float(m[j + 1:] @ (centres[j + 1:] - x) ** 2 + robot.inertia[j + 1:, 1].sum())
-        out[j] = min(head, tail)
-    return out
 
 
 def _impact_samples(frames: Frames, inertia: np.ndarray, compliance: np.ndarray, dt: float) -> int:
@@ -679,8 +666,8 @@ def _planar_bending(rest: _PlanarRest, robot: _Robot, a: _PlanarPassA, imp: _Pla
     joints = np.flatnonzero(flexes)
     if joints.size == 0:
         return out
-    kp = 1.0 / robot.compliance[joints]
-    kv = 2.0 * np.sqrt(kp * (_side_inertia(robot)[joints] + bd.ARMATURE))  # as gaitc.sim's default
+    kp_all = np.divide(1.0, robot.compliance, out=np.zeros_like(robot.compliance), where=robot.compliance > 0)
+    kp, kv = kp_all[joints], servo.damping(robot.profile, kp_all)[joints]  # gaitc.sim's servos
     m, Iy = rest.m[:, 0], rest.Iy[:, 0]
     rock = rest.rock
     assert rock.a is not None and rock.b is not None, "settle_planar follows a support pair"
