@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from benchmarks.scale import _child_env  # noqa: E402
+from gaitc.cli import BLAS_THREADS  # noqa: E402
 
 #: functions timed inside run_checks: module, name (patched where callers look it up), and depth:
 #: a row is part of the nearest row above it of smaller depth
@@ -161,12 +162,14 @@ def main() -> None:
     opts = parser.parse_args()
     args = ["check", opts.gait]
     env = _child_env()
+    # the probe loads numpy before gaitc.cli.main could set its BLAS thread count: it is set here
+    probe_env = {**{name: "1" for name in BLAS_THREADS}, **env}
     modules = _check_modules(args)
     best: dict[str, float] = {}
     numpy_cpu = []
     for _ in range(opts.runs):
         proc = subprocess.run([sys.executable, "-c", PROBE, json.dumps(modules), json.dumps(TIMED), *args],
-                              capture_output=True, text=True, env=env, cwd=ROOT, timeout=600)
+                              capture_output=True, text=True, env=probe_env, cwd=ROOT, timeout=600)
         run = json.loads(proc.stderr.rpartition("BREAKDOWN ")[2])
         imports, made = run.pop("imports"), run.pop("dataclasses")
         run["imports"] = run.pop("import total")
