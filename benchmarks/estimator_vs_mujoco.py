@@ -5,13 +5,16 @@
                                              [--damping model|servo]
     python benchmarks/estimator_vs_mujoco.py --series "flapping #0"
     python benchmarks/estimator_vs_mujoco.py --variants "flapping #0"
+    python benchmarks/estimator_vs_mujoco.py --contacts "serpentine #0"
     python benchmarks/estimator_vs_mujoco.py --diagnostic [--cache DIR]
     python benchmarks/estimator_vs_mujoco.py --stiffness "wave (planar) #107" [--cache DIR]
     python benchmarks/estimator_vs_mujoco.py --bending [--cache DIR]
 
 ``--series CASE``: one matrix case step by step around its largest sustained peak (``series``);
 ``--variants CASE``: the case's MuJoCo side with its servo damping, contact softness and time step
-changed one at a time (``variants``). ``--diagnostic``: eight planar waves drawn like the matrix's
+changed one at a time (``variants``); ``--contacts CASE``: the floor's forces link by link in both
+engines, the friction's moment on each joint, the body's tilt (``contacts``). ``--diagnostic``:
+eight planar waves drawn like the matrix's
 from another seed (numbered #100-#107, half "diagnostic"; not part of the matrix), for finding what
 makes the estimator read low without looking at the held-out half; ``--stiffness CASE``: a case
 with its servos' yield at stall x0.25, x1 and x4 in both engines. CASE is a matrix or diagnostic case.
@@ -49,6 +52,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gaitc.dynamics import Environment, estimate
+from gaitc.dynamics.estimator import windowed
 from gaitc.gait.compiler import compile_gait
 
 CASES = [
@@ -568,6 +572,150 @@ def series(name: str, span: float = 0.06) -> None:
               + " |")
 
 
+def _record_contacts(case: Case, profile, traj):
+    """MuJoCo's run of a case: joint torques every step; every ~1 ms each link's floor force (normal,
+    friction, world frame) and its moment about the world origin, the number of loaded contacts
+    per link, the links' rotations and centres, and the settled start."""
+    from gaitc.sim import run as sim_run
+
+    settings = _settings(profile)
+    prep = sim_run.prepare(traj, profile, settings)
+    model = sim_run._Model(profile, settings, prep.scene, prep.friction, prep.slope)
+    model.set_state(prep.start)
+    mj, m, d = model.mj, model.m, model.d
+    steps, dt = prep.ctrl.shape[0], settings.timestep
+    stride = max(1, round(0.001 / dt))
+    rows, n = (steps + stride - 1) // stride, model.n
+    rec = {"torque": np.zeros((steps, model.J)), "normal": np.zeros((rows, n)), "force": np.zeros((rows, n, 3)),
+           "moment": np.zeros((rows, n, 3)), "points": np.zeros((rows, n)), "R": np.zeros((rows, n, 3, 3)),
+           "centre": np.zeros((rows, n, 3))}
+    f6 = np.zeros(6)
+    for i in range(steps):
+        d.ctrl[:] = prep.ctrl[i]
+        mj.mj_step(m, d)
+        rec["torque"][i] = d.actuator_force
+        if i % stride:
+            continue
+        r = i // stride
+        rec["R"][r] = d.xmat[model.bodies].reshape(-1, 3, 3)
+        rec["centre"][r] = model.link_centres()
+        for c in range(d.ncon):
+            a, b = model.role[d.contact.geom1[c]], model.role[d.contact.geom2[c]]
+            if not min(a, b) < 0 <= max(a, b):
+                continue
+            mj.mj_contactForce(m, d, c, f6)
+            world = d.contact.frame[c].reshape(3, 3).T @ f6[:3]  # on geom2, from geom1
+            if a >= 0:  # the link is geom1
+                world = -world
+            k = max(a, b)
+            rec["normal"][r, k] += f6[0]
+            rec["force"][r, k] += world
+            rec["moment"][r, k] += np.cross(d.contact.pos[c], world)
+            rec["points"][r, k] += f6[0] > 1e-4
+    return rec, stride * dt, dt, prep.start
+
+
+def _contact_part(force, moment, R, joints, axes):
+    """(T, J) the moment of the floor's forces on the shorter side of each joint about its axis."""
+    T, N = force.shape[:2]
+    out = np.zeros((T, N - 1))
+    cF, cM = np.cumsum(force, axis=1), np.cumsum(moment, axis=1)
+    for j in range(N - 1):
+        o = joints[:, j]
+        if j >= (N - 1) // 2:
+            n = (cM[:, -1] - cM[:, j]) - np.cross(o, cF[:, -1] - cF[:, j])
+        else:
+            n = cM[:, j] - np.cross(o, cF[:, j])
+        out[:, j] = (n * R[:, j + 1, :, 1 if axes[j] == "pitch" else 2]).sum(axis=1)
+    return out
+
+
+def contacts(name: str) -> None:
+    """``--contacts CASE``: where the floor carries the body and how its friction pulls, link by
+    link, MuJoCo beside the estimate (started from MuJoCo's settled lie, as in the matrix).
+
+    Per link (after the first 2 s): the mean normal force, the share of the time it touches, MuJoCo's
+    loaded contact points while it touches, the 20 ms friction resultant over mu N (1: every point
+    slides the same way; a link spinning on four corners gives less), the lateral friction's RMS
+    (the link's own y, the yaw joints' load) and how the two engines' lateral friction correlate.
+    Per joint: the 95th percentile of the floor forces' moment on the joint's shorter side and of
+    the 20 ms torque, and the peak ratio. Then the body's tilt (head link z . up) over time."""
+    from gaitc.dynamics.estimator import figures, outcome
+
+    found = _case_body(name)
+    if found is None:
+        return
+    case, profile, traj = found
+    rec, dt, step, start = _record_contacts(case, profile, traj)
+    up = floor_normal(start[3:7]) if FAMILIES[case.family][1] == "spatial" else None
+    env = Environment.from_meta(traj.meta)
+    est = figures(traj, env, "stick", 0.02, outcome(traj, profile, env, up=up))
+    w = max(1, round(0.02 / dt))
+    kernel = np.ones(w) / w
+
+    def smooth(x: np.ndarray) -> np.ndarray:
+        flat = x.reshape(x.shape[0], -1)
+        return np.stack([np.convolve(c, kernel, mode="same") for c in flat.T], axis=1).reshape(x.shape)
+
+    at = np.clip(np.round(traj.time / dt).astype(int), 0, rec["normal"].shape[0] - 1)
+    late = traj.time > 2.0
+    Nm, Fm = smooth(rec["normal"])[at], smooth(rec["force"])[at]
+    Ne, Fe = est.normal_force, np.asarray(est.link_force)
+    Rm, Re = rec["R"][at], est.world.R
+    mu = env.friction
+
+    def lateral(F: np.ndarray, R: np.ndarray) -> np.ndarray:  # along the floor, across the link's axis
+        x = R[..., :, 0] * np.array([1.0, 1.0, 0.0])
+        x /= np.maximum(np.linalg.norm(x, axis=-1, keepdims=True), 1e-12)
+        return F[..., 1] * x[..., 0] - F[..., 0] * x[..., 1]
+
+    lm, le = lateral(Fm, Rm), lateral(Fe, Re)
+    print(f"# {case.label}\n\nfloor mu {mu:.3f}; MuJoCo settled with the head link's z . up = "
+          f"{float(rec['R'][0, 0, 2, 2]):+.2f}\n")
+    print("| link | N mean MuJoCo / est | touching MuJoCo / est | MuJoCo points | |F| / mu N (20 ms) MuJoCo / est | "
+          "lateral RMS MuJoCo / est | correlation |\n|---|---|---|---|---|---|---|")
+    touch = rec["normal"] > 1e-3
+    pts = np.where(touch, rec["points"], np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        um = np.hypot(Fm[..., 0], Fm[..., 1]) / (mu * Nm)
+        ue = np.hypot(Fe[..., 0], Fe[..., 1]) / (mu * Ne)
+    touching = touch[at][late]
+    for k in range(len(profile.links)):
+        loaded_m = late & (Nm[:, k] > 0.05 * Nm[late].sum(axis=1).mean() / Nm.shape[1])
+        loaded_e = late & (Ne[:, k] > 0)
+        a, b = lm[late, k], le[late, k]
+        corr = np.corrcoef(a, b)[0, 1] if a.std() > 0 and b.std() > 0 else np.nan
+        points = np.nanmean(pts[at][late, k]) if touching[:, k].any() else 0.0
+        grip_m = np.nanmedian(um[loaded_m, k]) if loaded_m.any() else np.nan
+        grip_e = np.nanmedian(ue[loaded_e, k]) if loaded_e.any() else np.nan
+        print(f"| {k} | {Nm[late, k].mean():.2f} / {Ne[late, k].mean():.2f} | {touching[:, k].mean():.2f} / "
+              f"{(Ne[late, k] > 0).mean():.2f} | {points:.1f} | {grip_m:.2f} / {grip_e:.2f} | "
+              f"{np.sqrt((a * a).mean()):.3f} / {np.sqrt((b * b).mean()):.3f} | {corr:+.2f} |")
+    axes = [j.axis for j in profile.joints]
+    L = np.array([link.length for link in profile.links])
+    joints_m = (rec["centre"] + 0.5 * L[None, :, None] * rec["R"][..., :, 0])[:, 1:]
+    cm = smooth(_contact_part(rec["force"], rec["moment"], rec["R"], joints_m, axes))[at]
+    ce = windowed(_contact_part(Fe, np.asarray(est.link_moment), Re, est.world.p[:, 1:-1], axes),
+                  max(1, round(0.02 * traj.rate)))
+    per_step = np.ones(max(1, round(0.02 / step))) / max(1, round(0.02 / step))
+    torque = np.stack([np.convolve(c, per_step, mode="same") for c in rec["torque"].T], axis=1)
+    tm = torque[np.clip(np.round(traj.time / step).astype(int), 0, torque.shape[0] - 1)]
+    print("\n| joint | floor's moment, shorter side, p95 MuJoCo / est | 20 ms torque p95 MuJoCo / est | peak "
+          "est / MuJoCo |\n|---|---|---|---|")
+    for j, axis in enumerate(axes):
+        p95 = [float(np.percentile(np.abs(x[late, j]), 95)) for x in (cm, ce, tm, est.sustained_torque)]
+        peak = float(np.abs(torque[:, j]).max())
+        print(f"| {j + 1} {axis} | {p95[0]:.3f} / {p95[1]:.3f} | {p95[2]:.3f} / {p95[3]:.3f} | "
+              f"{est.peak_torque[j] / max(peak, 1e-12):.2f} |")
+    print("\n| t s | tilt MuJoCo (head, middle, tail) | tilt estimate |\n|---|---|---|")
+    mid = Rm.shape[1] // 2
+    for t in np.arange(0.0, traj.duration + 1e-9, 1.0):
+        i = min(int(round(t * traj.rate)), traj.samples - 1)
+        print(f"| {t:.1f} | {Rm[i, 0, 2, 2]:+.2f} {Rm[i, mid, 2, 2]:+.2f} {Rm[i, -1, 2, 2]:+.2f} | "
+              f"{Re[i, 0, 2, 2]:+.2f} {Re[i, mid, 2, 2]:+.2f} {Re[i, -1, 2, 2]:+.2f} |")
+
+
+
 #: --variants: MuJoCo settings changed one at a time (the estimator's side is unchanged)
 VARIANTS = {
     "as in the matrix": {},
@@ -629,6 +777,9 @@ def main() -> None:
         return
     if "--variants" in args:
         variants(args[args.index("--variants") + 1])
+        return
+    if "--contacts" in args:
+        contacts(args[args.index("--contacts") + 1])
         return
     if "--series" in args:
         series(args[args.index("--series") + 1])
