@@ -2,10 +2,10 @@
 
     python benchmarks/estimator_vs_mujoco.py [--all]
     python benchmarks/estimator_vs_mujoco.py --matrix [--quick] [--half tuning|held-out] [--cache DIR]
-                                             [--damping model|servo]
+                                             [--damping model|servo] [--start own|mujoco]
     python benchmarks/estimator_vs_mujoco.py --series "flapping #0"
     python benchmarks/estimator_vs_mujoco.py --variants "flapping #0"
-    python benchmarks/estimator_vs_mujoco.py --contacts "serpentine #0"
+    python benchmarks/estimator_vs_mujoco.py --contacts "serpentine #0" [--start own|mujoco]
     python benchmarks/estimator_vs_mujoco.py --diagnostic [--cache DIR]
     python benchmarks/estimator_vs_mujoco.py --stiffness "wave (planar) #107" [--cache DIR]
     python benchmarks/estimator_vs_mujoco.py --bending [--cache DIR]
@@ -26,7 +26,9 @@ was not shaped on, each case compared joint by joint (estimate / MuJoCo of the 2
 peak), with the goal figures per case, per half and per gait family. ``--cache DIR`` keeps
 MuJoCo's side of each case (it does not depend on the estimator): a rerun then takes seconds.
 ``--damping servo`` runs MuJoCo with the servos' own damping (``DAMPINGS``) instead of gaitc.sim's.
-A spatial case's estimate starts from the floor normal MuJoCo's body settled on (``_settled_up``).
+``--start mujoco`` starts a spatial case's estimate from the floor normal MuJoCo's body settled on
+(``_settled_up``) instead of the estimator's own rest: a diagnostic that tells a modelling error from
+a start-pose error; the matrix's figures (what a user's ``gaitc check`` gets) use the estimator's own.
 
 For each case: MuJoCo's sustained peak torque per joint (torque averaged over the same window
 the estimator uses, 20 ms or one sample), the estimator's (stick friction), and their ratio
@@ -362,8 +364,8 @@ def _settled_up(case: Case, profile, traj, cache: Path | None, damping: str = "m
     MuJoCo holds the first pose for ``SimSettings.settle`` from being put down upright; a first pose
     that cannot lie on its belly (sidewinding #0: an arch standing 0.48 m high on its ends) falls
     over and lands where its fall takes it (there upside down), which the estimator's rest, rolled
-    quasi-statically from upright, cannot know. The estimator is started from the same lie
-    (``outcome(up=)``), so that both run the gait on the same side of the body."""
+    quasi-statically from upright, cannot know. ``--start mujoco`` starts the estimator from the
+    same lie (``outcome(up=)``), so that both run the gait on the same side of the body."""
     import json
 
     if FAMILIES[case.family][1] == "planar":
@@ -386,14 +388,19 @@ def _settled_up(case: Case, profile, traj, cache: Path | None, damping: str = "m
     return up
 
 
-def run_case(case: Case, cache: Path | None = None, damping: str = "model") -> Outcome:
+#: where a spatial case's estimate starts: ``own`` its own rest (what ``gaitc check`` does), ``mujoco``
+#: the lie MuJoCo's body settled on (``_settled_up``: a diagnostic of start-pose errors)
+STARTS = ("own", "mujoco")
+
+
+def run_case(case: Case, cache: Path | None = None, damping: str = "model", start: str = "own") -> Outcome:
     from gaitc.dynamics.estimator import figures, outcome
 
     strength, simulated, saturated, seconds = _simulated(case, cache, damping)
     profile = matrix_profile(case, strength)
     traj = matrix_trajectory(case, profile)
     env = Environment.from_meta(traj.meta)
-    up = _settled_up(case, profile, traj, cache, damping)
+    up = _settled_up(case, profile, traj, cache, damping) if start == "mujoco" else None
     est = figures(traj, env, "stick", 0.02, outcome(traj, profile, env, up=None if up is None else np.array(up)))
     rated = simulated >= RATED * simulated.max()
     return Outcome(case, simulated, est.peak_torque.copy(), rated, saturated, seconds,
@@ -413,7 +420,8 @@ def _summary(rows: list[Outcome]) -> str:
             f"worst joint {worst:.2f}x")
 
 
-def matrix(quick: bool, half: str | None, cache: Path | None = None, damping: str = "model") -> None:
+def matrix(quick: bool, half: str | None, cache: Path | None = None, damping: str = "model",
+           start: str = "own") -> None:
     cases = matrix_cases()
     if half:
         cases = [c for c in cases if c.half == half]
@@ -421,12 +429,13 @@ def matrix(quick: bool, half: str | None, cache: Path | None = None, damping: st
         cases = [c for c in cases if c.number < 2]
     print(f"# estimator vs MuJoCo: {len(cases)} cases (ratio = estimate / MuJoCo, 20 ms sustained peaks; "
           f"goal: >= 90 % of joints within 25 %, largest joint {LOW}-{HIGH}x)"
-          + ("" if damping == "model" else f"; MuJoCo's servo damping: {damping}") + "\n")
+          + ("" if damping == "model" else f"; MuJoCo's servo damping: {damping}")
+          + ("" if start == "own" else "; the estimate starts from MuJoCo's settled lie") + "\n")
     print("| case | half | within 25 % | largest joint | worst joint | MuJoCo peak N m | stall N m | sat. | met |")
     print("|---|---|---|---|---|---|---|---|---|")
     done = []
     for case in cases:
-        o = run_case(case, cache, damping)
+        o = run_case(case, cache, damping, start)
         done.append(o)
         print(f"| {case.label} | {case.half} | {int(round(o.share * o.rated.sum()))} of {int(o.rated.sum())} | "
               f"{o.largest:.2f} | {o.worst:.2f} | {o.simulated.max():.2f} | {o.stall:.1f} | {o.saturated} | "
@@ -630,9 +639,9 @@ def _contact_part(force, moment, R, joints, axes):
     return out
 
 
-def contacts(name: str) -> None:
+def contacts(name: str, start: str = "own") -> None:
     """``--contacts CASE``: where the floor carries the body and how its friction pulls, link by
-    link, MuJoCo beside the estimate (started from MuJoCo's settled lie, as in the matrix).
+    link, MuJoCo beside the estimate (from its own rest; ``start="mujoco"``: from MuJoCo's settled lie).
 
     Per link (after the first 2 s): the mean normal force, the share of the time it touches, MuJoCo's
     loaded contact points while it touches, the 20 ms friction resultant over mu N (1: every point
@@ -646,8 +655,8 @@ def contacts(name: str) -> None:
     if found is None:
         return
     case, profile, traj = found
-    rec, dt, step, start = _record_contacts(case, profile, traj)
-    up = floor_normal(start[3:7]) if FAMILIES[case.family][1] == "spatial" else None
+    rec, dt, step, settled = _record_contacts(case, profile, traj)
+    up = floor_normal(settled[3:7]) if FAMILIES[case.family][1] == "spatial" and start == "mujoco" else None
     env = Environment.from_meta(traj.meta)
     est = figures(traj, env, "stick", 0.02, outcome(traj, profile, env, up=up))
     w = max(1, round(0.02 / dt))
@@ -779,7 +788,7 @@ def main() -> None:
         variants(args[args.index("--variants") + 1])
         return
     if "--contacts" in args:
-        contacts(args[args.index("--contacts") + 1])
+        contacts(args[args.index("--contacts") + 1], args[args.index("--start") + 1] if "--start" in args else "own")
         return
     if "--series" in args:
         series(args[args.index("--series") + 1])
@@ -790,7 +799,11 @@ def main() -> None:
         if damping not in DAMPINGS:
             print(f"--damping {damping!r}: expected one of {', '.join(DAMPINGS)}")
             return
-        matrix("--quick" in args, half, cache, damping)
+        start = args[args.index("--start") + 1] if "--start" in args else "own"
+        if start not in STARTS:
+            print(f"--start {start!r}: expected one of {', '.join(STARTS)}")
+            return
+        matrix("--quick" in args, half, cache, damping, start)
         return
     for case in CASES + (MORE if "--all" in args else []):
         run(*case)
