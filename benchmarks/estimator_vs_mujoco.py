@@ -740,17 +740,18 @@ VARIANTS = {
 def variants(name: str) -> None:
     """``--variants "flapping #0"``: what MuJoCo's sustained peak depends on. The case is run with
     each of ``VARIANTS`` (kv: one damping for every joint, that factor times the median of the
-    joints' default kv) and compared with the same estimate."""
+    joints' default kv) and compared with the estimate of the same body: where a variant changes
+    the servos' damping, the estimator gets it too (the profile's ``servo.damping``), so both
+    engines see one servo."""
     from gaitc.sim.mjcf import SimSettings, joint_gains
-    from gaitc.sim.run import simulate
 
     found = _case_body(name)
     if found is None:
         return
     case, profile, traj = found
-    est = estimate(traj, profile, Environment.from_meta(traj.meta)).peak_torque
-    print(f"# {case.label}\n\n| MuJoCo variant | largest joint N m | estimate / MuJoCo, largest | "
-          "joints within 25 % | sat. |\n|---|---|---|---|---|")
+    env = Environment.from_meta(traj.meta)
+    print(f"# {case.label}\n\n| MuJoCo variant | largest joint N m | estimator's N m | estimate / MuJoCo, largest | "
+          "joints within 25 % | sat. |\n|---|---|---|---|---|---|")
     for label, change in VARIANTS.items():
         settings = SimSettings(timestep=_timestep(profile) * change.get("step", 1.0),
                                solref=change.get("solref", SimSettings().solref))
@@ -759,12 +760,26 @@ def variants(name: str) -> None:
         if "kv" in change:
             settings = dataclasses.replace(
                 settings, kv=float(np.median(joint_gains(profile, settings)[1])) * change["kv"])
-        sim = simulate(traj, profile, settings, estimate=False)
-        peak = np.array([j.peak_torque for j in sim.joints])
-        rated = peak >= RATED * peak.max()
-        within = np.abs(est[rated] / peak[rated] - 1) <= WITHIN
-        print(f"| {label} | {peak.max():.3f} | {est.max() / peak.max():.2f} | {int(within.sum())} of "
-              f"{int(rated.sum())} | {sum(j.saturated for j in sim.joints)} |", flush=True)
+        _variant_row(label, traj, profile, settings, env)
+
+
+def _variant_row(label: str, traj, profile, settings, env: Environment) -> None:
+    """One ``--variants`` row: MuJoCo with ``settings``, the estimator on the same servos."""
+    from gaitc.sim.run import simulate
+
+    if settings.kv is not None:  # the same damping for the estimator: the profile's servo.damping
+        joints = tuple(dataclasses.replace(j, servo=dataclasses.replace(j.servo, damping=settings.kv))
+                       for j in profile.joints)
+        est_profile = dataclasses.replace(profile, joints=joints)
+    else:
+        est_profile = profile
+    est = estimate(traj, est_profile, env).peak_torque
+    sim = simulate(traj, profile, settings, estimate=False)
+    peak = np.array([j.peak_torque for j in sim.joints])
+    rated = peak >= RATED * peak.max()
+    within = np.abs(est[rated] / peak[rated] - 1) <= WITHIN
+    print(f"| {label} | {peak.max():.3f} | {est.max():.3f} | {est.max() / peak.max():.2f} | {int(within.sum())} of "
+          f"{int(rated.sum())} | {sum(j.saturated for j in sim.joints)} |", flush=True)
 
 
 def main() -> None:

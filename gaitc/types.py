@@ -144,7 +144,7 @@ class Servo:
     stall_deflection: float = math.radians(3.0)
     #: N m s/rad at the output shaft, the servo's damping: the torque it gives against a speed off its
     #: command (kv); None: critical damping of the lighter side of the body about the joint
-    #: (``gaitc.dynamics.servo.gains``). The simulation's kv and the estimator's landing transient
+    #: (``gaitc.dynamics.servo.damping``); the simulation's kv
     damping: float | None = None
 
     @property
@@ -377,7 +377,7 @@ class JointSummary:
     ``none`` (under 1 % of the stall torque);
     impact_share: that share; torque_limit = torque_margin x stall_torque, N m; stall_deflection:
     rad the servo yields off its target at stall torque (its stiffness, profile data); damping:
-    N m s/rad, the servo's damping both engines use (the profile's ``servo.damping``, else the default rule).
+    N m s/rad, the servo's damping, MuJoCo's kv (the profile's ``servo.damping``, else the default rule).
     peak_angle: largest |joint angle|, rad; servo_min/servo_max: the servo angle's extremes, rad;
     range_margin: rad from the nearest range end (negative: outside the range).
     peak_speed/peak_accel: largest |servo rate| (frame to frame), rad/s and rad/s^2.

@@ -1,5 +1,5 @@
 """The servo's damping as profile data (``servo.damping``): read, validated, used by both engines
-(MuJoCo's kv, the estimator's landing transient) and reported by ``check --json``."""
+(MuJoCo's kv) and reported by ``check --json``."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The servos as both torque engines see them: a spring and a damper about each joint's command.
+"""The servos as the torque engines see them: a spring and a damper about each joint's command.
 
 A position servo gives ``kp (q_ref - q) + kv (qdot_ref - qdot)`` up to its stall torque:
 
@@ -9,8 +9,8 @@ A position servo gives ``kp (q_ref - q) + kv (qdot_ref - qdot)`` up to its stall
   settle the largest load it swings on its own side without overshoot, the controller designer's
   rule (docs/dynamics.md, "The servos' damping").
 
-``gaitc.sim`` builds its MuJoCo position servos from ``gains``; the estimator's landing transient
-uses the same ``kv`` (``gaitc.dynamics.estimator``).
+``gaitc.sim`` builds its MuJoCo position servos from ``stiffness`` and ``damping``; ``check``
+reports both. (The built-in estimator models the stiffness, not the damping: docs/dynamics.md.)
 """
 
 from __future__ import annotations
