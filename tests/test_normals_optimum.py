@@ -17,7 +17,7 @@ from gaitc.check import blocked, resolve_environment
 from gaitc.dynamics import estimator
 from gaitc.dynamics.contact import FLOOR_SINK
 from gaitc.dynamics.kinematics import link_frames
-from gaitc.dynamics.normals import Chain, split_normals
+from gaitc.dynamics.normals import Chain, split_normals, split_planar
 from gaitc.gait.compiler import compile_gait
 
 # bar-crossing at 40 Hz, the first pass's split: two instants of a fall where the block's inputs
@@ -95,3 +95,66 @@ def test_inputs_a_rounding_apart_give_forces_a_rounding_apart(inputs, t: int) ->
     for _ in range(5):
         dz = rng.uniform(-1e-13, 1e-13, size=ref.shape)
         assert np.abs(split_normals(*_row(whole, t, dz)).normal[0] - ref).max() < 1e-6
+
+
+# ------------------------------------------------------------------------------ the planar split
+
+
+@pytest.fixture(scope="module")
+def planar_inputs():
+    """The first planar split's arguments of a matrix case whose search leaves instants to the
+    fallback (a 24-link wave, benchmarks/estimator_vs_mujoco.py's 'wave (planar) #1')."""
+    from benchmarks.estimator_vs_mujoco import find_case, matrix_profile, matrix_trajectory
+    from gaitc.dynamics import Environment
+
+    case = find_case("wave (planar) #1")
+    assert case is not None
+    profile = matrix_profile(case)
+    traj = matrix_trajectory(case, profile)
+    calls: list = []
+    real = estimator.split_planar
+
+    def spy(*args, **kwargs):
+        calls.append(args)
+        return real(*args, **kwargs)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(estimator, "split_planar", spy)
+        estimator.outcome(traj, profile, Environment.from_meta(traj.meta))
+    return calls[0]
+
+
+def _planar_kkt_violation(args, N: np.ndarray, t: int) -> tuple[float, float, float]:
+    """``_kkt_violation`` for the planar split's forces N (P,) at instant t of its problem ``args``:
+    tau = tau0 + B N with B_ji = -(x_i - X_j) for points head-side of pitch joint j."""
+    X, Z, owner, stiffness, load, moment, chain, _, reach = args[:9]
+    x, z = X[:, t], Z[:, t]
+    J = chain.X.shape[0]
+    B = -1.0 * (owner[None, :] <= np.arange(J)[:, None]) * chain.ay[:, None] * (x[None, :] - chain.X[:, t][:, None])
+    tau = chain.tau0[:, t] + B @ N
+    grad = z + N / stiffness + B.T @ (chain.compliance * tau)
+    cand = z.min() + max(reach, 4 * FLOOR_SINK) > z
+    on = N > 0
+    E = np.stack([np.ones_like(x), x])
+    lam, *_ = np.linalg.lstsq(E[:, on].T, grad[on], rcond=None)
+    gap = grad - lam @ E
+    force = max(float(-N.min()), float(np.abs(E @ N - np.array([load[t], moment[t]])).max()))
+    return force, float(np.abs(gap[on]).max()), float(-gap[cand & ~on].min(initial=0.0))
+
+
+def test_the_planar_split_is_the_optimum_whatever_it_starts_from(planar_inputs) -> None:
+    """From its own start (every 8th instant first) and from the plain one (the points near the
+    lowest), the same forces: the instants the search leaves to the fallback (three of them from
+    the plain start, where the penalty method stopped on a set 28 N from the optimum) are
+    carried on to the optimum, which meets the KKT conditions of the energy."""
+    args = planar_inputs
+    Z = args[1]
+    plain = Z.min(axis=0) + 4 * FLOOR_SINK > Z
+    own = split_planar(*args).normal
+    other = split_planar(*args[:9], plain).normal
+    assert np.abs(own - other).max() < 1e-6
+    for t in (261, 262, 263):
+        force, stationary, gap = _planar_kkt_violation(args, other[:, t], t)
+        assert force <= 1e-9
+        assert stationary <= 1e-9
+        assert gap <= 1e-9

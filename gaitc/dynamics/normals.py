@@ -1078,8 +1078,9 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     The loaded sets by a primal active-set method (``_search_sets``), warm-started: from ``active``,
     else from the split of every 8th instant (``_coarse_start``). Instants still unsettled after
     ``iterations`` rounds, and those it would cycle on (a set that cannot hold the moment, the body
-    tipping, whose next set is the one before), are finished by ``_primal`` (``_planar_primal``;
-    fallback False: leave them as they are -- a warm start needs no more).
+    tipping, whose next set is the one before), are finished by ``_primal`` and carried on to the
+    optimum (``_planar_primal``; fallback False: leave them as they are -- a warm start needs no
+    more). The problem is strictly convex: the answer does not depend on the start.
     """
     T = X.shape[1]
     if active is None and T >= 64:
@@ -1184,8 +1185,10 @@ def _torques_and_gaps(prob: _PlanarProblem, Nc: np.ndarray, lk: np.ndarray, at: 
 def _planar_primal(prob: _PlanarProblem, todo: np.ndarray,
                    cand: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The instants ``todo`` the planar search left, finished by the general split's primal method
-    (``_finish_primal``) on a ``_Problem`` of those instants alone. Returns N (P, R), floor (R, 3),
-    unbalanced (R, 3) and the torques (J, R) (None without a chain)."""
+    (``_finish_primal``) on a ``_Problem`` of those instants alone and carried on to the optimum
+    (``_optimum``: the penalty method's set can be near but not at it, and which one it stops at
+    depends on where the search started). Returns N (P, R), floor (R, 3), unbalanced (R, 3) and
+    the torques (J, R) (None without a chain)."""
     Pn, T = prob.X.shape
     R = todo.size
     target = np.zeros((T, 3))
@@ -1198,7 +1201,8 @@ def _planar_primal(prob: _PlanarProblem, todo: np.ndarray,
     gen = _Problem(prob.X[:, todo].T, np.zeros((R, Pn)), prob.Z[:, todo].T, prob.owner, prob.stiffness,
                    target[todo], spatial, True, prob.links)
     local = np.arange(R)
-    N, floor, unbalanced = _finish_primal(gen, local, np.ascontiguousarray(cand[:, todo].T))
+    cand_t = np.ascontiguousarray(cand[:, todo].T)
+    N, floor, unbalanced = _optimum(gen, local, cand_t, *_finish_primal(gen, local, cand_t))
     torque = gen.torque(np.ascontiguousarray(N), local).T if prob.chain is not None else None
     return N.T, floor, unbalanced, torque
 
