@@ -65,7 +65,8 @@ def _pair(text: str | None, count: int, name: str) -> tuple[float, ...] | None:
               help="The servos' yield at stall for every joint instead of the profile's servo.stall_deflection "
               "(kp = stall torque / A).")
 @click.option("--kv", type=Quantity("number", positive=True), metavar="N_M_S_PER_RAD",
-              help="Servo damping for every joint (default: critical for the lighter side of the body).")
+              help="Servo damping for every joint (default: the profile's servo.damping per joint, else critical "
+              "for the lighter side of the body).")
 @click.option("--armature", type=Quantity("number", minimum=0.0), default=1e-4, show_default=True, metavar="KG_M2",
               help="Reflected rotor inertia per joint.")
 @click.option("--settle", type=Quantity("time", minimum=0.0, maximum=60.0), default="1s", show_default=True,
