@@ -45,6 +45,8 @@ SUBSTEP = 5e-3
 LONGEST_FALL = 3.0
 #: m, how far below the floor a point may be before the fall counts as landed
 _LAND_TOL = 1e-9
+#: samples within which a rock's landing is looked for first (``_fall``; it changes no result)
+ROCK_FIRST = 2
 
 
 @record
@@ -496,7 +498,7 @@ class _Pivoting:
 def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float, g_along: float, g_up: float,
           inertia_yy: np.ndarray, dt: float, gamma: np.ndarray, height: np.ndarray,
           tan_slope: float, block: int = 16, start: tuple[float, float] | None = None,
-          first: int = 16) -> tuple[Fall, tuple[int, int] | None]:
+          first: int | None = None) -> tuple[Fall, tuple[int, int] | None]:
     """Simulate the fall of a body whose support pair ``old`` fails at sample k because the CoG's
     foot passed over ``pivot``; write the falling poses into ``gamma``/``height`` (samples k ..
     landed - 1). Returns the fall and the pair it landed on (None: it had not landed).
@@ -508,7 +510,9 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
     between the two, it has landed. The geometry of a block of samples is taken at once, the
     rotation integrated through it (``_rotate_through``), then the block checked for a landing at
     once (``_first_touch``, ``_roll_on``). ``first``: after how many samples a landing is expected
-    (the first block is integrated and checked that far first; the blocks stay the same).
+    (the first block is integrated and checked that far first; the blocks stay the same); None: a
+    block for a fall from rest, ``ROCK_FIRST`` for a rock (another corner comes down within a
+    sample or two: the landing is looked for there first, then block by block).
     """
     T = frames.samples
     body = _Pivoting(frames, old, M, g_along, g_up, inertia_yy)
@@ -524,6 +528,10 @@ def _fall(frames: PlanarBody, old: tuple[int, int], pivot: int, k: int, M: float
         omega, frac = start
         t_prev = (k - 1 + frac) * dt
         prev = (g_[0] + frac * (g_[1] - g_[0]), r_[0] + frac * (r_[1] - r_[0]), I_[0] + frac * (I_[1] - I_[0]))
+        if first is None:
+            first = ROCK_FIRST
+    if first is None:
+        first = block
     ahead: tuple[np.ndarray, np.ndarray, np.ndarray] | None = (g_[1:], r_[1:], I_[1:])
     phi = 0.0
     began = t_prev
@@ -585,16 +593,14 @@ def _rotate_through(body: _Pivoting, gc: np.ndarray, rc: np.ndarray, Ic: np.ndar
     gl, rl, il = gc.tolist(), rc.tolist(), Ic.tolist()  # Python floats: the loop below is scalar
     state = []
     back = False
-    cos, sin = math.cos, math.sin
-    for m in range(rows.size):
-        span = int(rows[m]) * dt - t_prev
-        n = max(1, int(math.ceil(span / SUBSTEP - 1e-6)))
+    cos, sin, ceil = math.cos, math.sin, math.ceil
+    g0, (x0, z0), i0 = float(prev[0]), (float(prev[1][0]), float(prev[1][1])), float(prev[2])
+    for row, g1, (x1, z1), i1 in zip(rows.tolist(), gl, rl, il, strict=True):
+        t_row = row * dt
+        span = t_row - t_prev
+        n = max(1, int(ceil(span / SUBSTEP - 1e-6)))
         h = span / n
-        g0, g1 = float(prev[0]), gl[m]
-        x0, x1, z0, z1 = float(prev[1][0]), rl[m][0], float(prev[1][1]), rl[m][1]
-        i0, i1 = float(prev[2]), il[m]
         dg, dx, dz, di = g1 - g0, x1 - x0, z1 - z0, i1 - i0
-
         half = 0.5 * h
         # (a step's end is the next one's start: i / n, the same number)
         ga, ra0, ra1, Ia = g0, x0, z0, i0  # s = 0: 0 * d added, exact
@@ -603,28 +609,30 @@ def _rotate_through(body: _Pivoting, gc: np.ndarray, rc: np.ndarray, Ic: np.ndar
             sm, s1 = (i + 0.5) / n, (i + 1) / n
             gm, rm0, rm1, Im = g0 + sm * dg, x0 + sm * dx, z0 + sm * dz, i0 + sm * di
             gb, rb0, rb1, Ib = g0 + s1 * dg, x0 + s1 * dx, z0 + s1 * dz, i0 + s1 * di
-            c, s = cos(ga + phi), sin(ga + phi)
+            a = ga + phi
+            c, s = cos(a), sin(a)
             k1v = M * ((-ra0 * s + ra1 * c) * g_along - (ra0 * c + ra1 * s) * g_up) / Ia
-            p = phi + half * omega
-            c, s = cos(gm + p), sin(gm + p)
+            a = gm + (phi + half * omega)
+            c, s = cos(a), sin(a)
             k2v = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im
             k2x = omega + half * k1v
-            p = phi + half * k2x
-            c, s = cos(gm + p), sin(gm + p)
+            a = gm + (phi + half * k2x)
+            c, s = cos(a), sin(a)
             k3v = M * ((-rm0 * s + rm1 * c) * g_along - (rm0 * c + rm1 * s) * g_up) / Im
             k3x = omega + half * k2v
-            p = phi + h * k3x
-            c, s = cos(gb + p), sin(gb + p)
+            a = gb + (phi + h * k3x)
+            c, s = cos(a), sin(a)
             k4v = M * ((-rb0 * s + rb1 * c) * g_along - (rb0 * c + rb1 * s) * g_up) / Ib
             k4x = omega + h * k3v
             phi += h * (omega + 2 * k2x + 2 * k3x + k4x) / 6
             omega += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6
             ga, ra0, ra1, Ia = gb, rb0, rb1, Ib
-        prev, t_prev = (gl[m], rl[m], il[m]), int(rows[m]) * dt
+        g0, x0, z0, i0, t_prev = g1, x1, z1, i1, t_row
         if sign * phi < 0:
             back = True
             break
-        state.append((phi, omega, prev, t_prev))
+        state.append((phi, omega, (g1, [x1, z1], i1), t_prev))
+    prev = (g0, [x0, z0], i0) if state or back else prev
     return state, back, (phi, omega, prev, t_prev)
 
 
