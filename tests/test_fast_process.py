@@ -14,13 +14,15 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from rich.console import Console
 
 import gaitc.kinds
 import gaitc.targets
 from gaitc.cli.check_render import render_report
 from gaitc.cli.output import PlainConsole, console
-from gaitc.errors import InputError
+from gaitc.errors import InputError, did_you_mean
 from gaitc.registry import Registry
 from tests.test_check_report import NEAR, TORQUE, _report
 
@@ -144,7 +146,7 @@ def test_check_imports_one_kind_one_target_and_neither_rich_nor_metadata():
     kinds = {m for m in modules if m.startswith("gaitc.kinds.")}
     assert kinds <= {"gaitc.kinds.traveling_wave", "gaitc.kinds.serpenoid"}
     assert not {m for m in modules if m == "rich" or m.startswith(("rich.", "importlib.metadata"))}
-    assert not modules & {"statistics", "secrets", "difflib", "json", "csv", "hashlib"}  # ms each, none needed
+    assert not modules & {"statistics", "secrets", "difflib", "json", "csv", "hashlib", "pathlib"}  # ms each
     assert "gaitc.files.sequence_io" not in modules  # a gait, not a compiled sequence
     heavy = ("matplotlib", "mujoco", "serial", "distributed", "scipy", "gaitc.sim", "gaitc.analysis", "gaitc.plot",
              "gaitc.emulate", "gaitc.stream.session", "gaitc.files.profile_io")
@@ -298,3 +300,62 @@ def test_the_process_asks_for_one_blas_thread_unless_the_user_set_a_count(given)
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
     assert "check passed" in proc.stdout
     assert proc.stderr.rpartition("BLAS ")[2].split() == [given or "1", "1"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet="/.aby", max_size=12))
+def test_the_path_helpers_say_what_pathlib_says(spec):
+    """builtin's path helpers (the check's path goes without pathlib) against PurePosixPath."""
+    from pathlib import PurePosixPath
+
+    from gaitc.files.builtin import normal_path, path_name, path_stem, path_suffix
+
+    p = PurePosixPath(spec)
+    assert (normal_path(spec), path_name(spec), path_suffix(spec), path_stem(spec)) == (str(p), p.name, p.suffix,
+                                                                                          p.stem)
+
+
+def _resolved_as_before(spec: str, kind: str) -> str:
+    """builtin.resolve as it was written with pathlib (the oracle of resolve_name)."""
+    from gaitc.files import builtin
+
+    path = Path(spec)
+    if path.suffix in (".yaml", ".yml", ".json", ".csv") or builtin.exists(path) or "/" in spec:
+        if not builtin.exists(path):
+            raise InputError(f"no such file: {spec}")
+        return str(path)
+    candidate = builtin.folder(kind) / f"{spec}.yaml"
+    if builtin.exists(candidate):
+        return str(candidate)
+    what = "gait" if kind == "gaits" else "profile"
+    raise InputError(f"{spec!r} is neither a file nor a built-in {what}"
+                     f"{did_you_mean(spec, builtin.names(kind))}; built-in: {', '.join(builtin.names(kind))}")
+
+
+def test_resolving_a_name_or_path_is_what_the_pathlib_version_gave(tmp_path, monkeypatch):
+    from gaitc.files import builtin
+    from gaitc.gait.plan import load_gait
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "mine.yaml").write_text("gait: x\n")
+    (tmp_path / "plain").write_text("x")
+    specs = ["sim16-wave", "traveling-wave", "sim16-wav", "sub/mine.yaml", "./sub/mine.yaml", "sub//mine.yaml",
+             "sub/./mine.yaml", "sub/mine.yaml/", "sub", "sub/", "plain", "./plain", "missing.yaml", "missing",
+             "", ".", "..", str(tmp_path / "sub" / "mine.yaml"), "//" + str(tmp_path / "plain")[1:], "a\x00b",
+             "chen2007-planar", "x.json", "sub/nothing.csv"]
+    for kind in ("gaits", "profiles"):
+        for spec in specs:
+            want = _outcome(_resolved_as_before, spec, kind)
+            assert _outcome(builtin.resolve_name, spec, kind) == want, spec
+            if want[0] == "ok":
+                assert builtin.resolve(spec, kind) == Path(want[1])
+    gait = load_gait("./sub/mine.yaml")
+    assert gait.file == "sub/mine.yaml" and gait.path == Path("sub/mine.yaml")
+
+
+def _outcome(call, *args):
+    try:
+        return ("ok", call(*args))
+    except InputError as exc:
+        return ("raised", str(exc))

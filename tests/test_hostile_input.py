@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+from pathlib import Path
 
 import pytest
 
@@ -203,7 +204,7 @@ def test_a_loaded_sequence_is_held_to_the_same_bound(tmp_path, monkeypatch):
 # -- profile value bounds --------------------------------------------------------------------------------
 
 def _profile(tmp_path, old: str, new: str) -> tuple[int, str]:
-    text = (source.Path(__file__).parents[1] / "profiles" / "chen2007-spatial.yaml").read_text(encoding="utf-8")
+    text = (Path(__file__).parents[1] / "profiles" / "chen2007-spatial.yaml").read_text(encoding="utf-8")
     assert old in text
     path = tmp_path / "p.yaml"
     path.write_text(text.replace(old, new), encoding="utf-8")

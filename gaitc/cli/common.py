@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import click
@@ -130,7 +129,7 @@ def environment_default(ctx: click.Context, param: click.Parameter, value: str |
         from gaitc.files import builtin
 
         try:
-            builtin.resolve(value, "profiles")
+            builtin.resolve_name(value, "profiles")
         except InputError as exc:
             raise InputError(f"{exc.message} (unset {variable} or give --profile)", where) from None
     elif param.name == "port":
@@ -155,7 +154,9 @@ def _check_port_url(value: str, where: Location) -> None:
 
 def records_its_robot(spec: str) -> bool:
     """A compiled JSON sequence names or embeds its robot; a CSV does not."""
-    return Path(spec).suffix.lower() == ".json"
+    from gaitc.files.builtin import path_suffix
+
+    return path_suffix(spec).lower() == ".json"
 
 
 def from_environment(name: str) -> bool:

@@ -207,7 +207,7 @@ def _write_tuned(gait: str, output: str, result, setup, profile: str | None, rat
     try:
         tuned_doc = load_yaml_text(text, output)
         assert isinstance(tuned_doc, Mapping)  # the text was written from the gait's mapping
-        tuned = GaitFile(tuned_doc, Path(output), "")
+        tuned = GaitFile(tuned_doc, str(Path(output)), "")
         traj = compile_point(tuned, prof, Setup(output, prof, None, None, {}, setup.friction_model,
                                                 setup.window), {})
         report = run_checks(traj, prof, None, friction_model=setup.friction_model, window=setup.window)

@@ -29,10 +29,12 @@ import re
 import stat
 import time
 from collections.abc import Callable, Iterable, Iterator
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gaitc.errors import GaitcError, HardwareError, InputError
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 STALE_AGE_S = 24 * 3600.0  # a temporary this old is stale whoever made it
 _TEMP = r"^\..+\.gaitc-(\d+)-[0-9a-f]+\.tmp$"  # a temporary's name (compiled when first matched)

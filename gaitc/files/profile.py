@@ -27,14 +27,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gaitc.errors import InputError, Location, did_you_mean
 from gaitc.files import builtin
 from gaitc.files.reader import Reader
 from gaitc.files.source import Mapping, Sequence, read_yaml
 from gaitc.types import Controller, Joint, Link, Profile, Servo, Ticks
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 MAX_LINKS = 255  # channels and bus IDs 0-253 wire at most 254 joints
 MAX_TICKS_PER_TURN = 2.0**24  # bus-servo resolutions are 1024..4096 (a 24-bit encoder at most)
@@ -54,12 +56,12 @@ _MAESTRO_MODELS = ("micro6", "mini12", "mini18", "mini24")
 
 def load_profile(spec: str | Path) -> Profile:
     """The profile named ``spec`` (built-in) or stored at path ``spec``."""
-    path = builtin.resolve(str(spec), "profiles")
+    path = builtin.resolve_name(str(spec), "profiles")
     doc, digest = read_yaml(path)
     if not isinstance(doc, Mapping):
-        raise InputError("a profile file must be a mapping of keys", Location(str(path)))
+        raise InputError("a profile file must be a mapping of keys", Location(path))
     profile = parse_profile(doc)
-    return replace(profile, source=str(path), digest=digest[:12])
+    return replace(profile, source=path, digest=digest[:12])
 
 
 def parse_profile(doc: Mapping) -> Profile:

@@ -19,13 +19,15 @@ import math
 import os
 import re
 import stat
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import yaml
 
 from gaitc.errors import InputError, Location
 from gaitc.files.fileio import note_input
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 MAX_FILE_BYTES = 256_000  # a gait or profile file (the built-in ones are 1-3 kB; PyYAML reads ~50 kB/s at worst)
 MAX_NODES = 100_000  # values in one document, aliases expanded (a 255-link profile has about 5,000)

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 from gaitc.files.profile import load_profile
 from gaitc.files.reader import Given
 from gaitc.gait.generate import generate
 from gaitc.gait.plan import DEFAULT_PROFILE, load_gait, resolve
 from gaitc.types import Profile, Trajectory
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def compile_gait(

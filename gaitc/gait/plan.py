@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import copy
 import math
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from gaitc._record import record
@@ -41,6 +40,8 @@ from gaitc.kinds import KINDS
 from gaitc.types import Motion, Plan, Profile, Segment
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from typing_extensions import Unpack
 
     from gaitc.files.limits import Limits
@@ -55,11 +56,18 @@ _MOTION_KEYS = ("speed", "frequency", "duration", "ramp", "accel")
 
 @record
 class GaitFile:
-    """A gait file as read: its mapping (with locations), path, content hash and default profile."""
+    """A gait file as read: its mapping (with locations), path (``file``: as ``str(path)``), content
+    hash and default profile."""
 
     doc: Mapping
-    path: Path
+    file: str
     digest: str
+
+    @property
+    def path(self) -> Path:
+        from pathlib import Path  # not at import: the check's path goes without pathlib (builtin.normal_path)
+
+        return Path(self.file)
 
     @property
     def profile(self) -> str | None:
@@ -69,10 +77,10 @@ class GaitFile:
 
 def load_gait(spec: str | Path) -> GaitFile:
     """The gait named ``spec`` (built-in) or stored at path ``spec``."""
-    path = builtin.resolve(str(spec), "gaits")
+    path = builtin.resolve_name(str(spec), "gaits")
     doc, digest = read_yaml(path)
     if not isinstance(doc, Mapping):
-        raise InputError("a gait file must be a mapping of keys", Location(str(path)))
+        raise InputError("a gait file must be a mapping of keys", Location(path))
     return GaitFile(doc, path, digest[:12])
 
 
@@ -150,7 +158,7 @@ def resolve(
     allowed = (*_TOP_KEYS, "sequence", "blend") if is_sequence else (*_TOP_KEYS, *_SEGMENT_KEYS)
     top = Reader(doc, allowed)
     top.errors.extend(early)
-    name = top.string("gait", required=True) or gait.path.stem
+    name = top.string("gait", required=True) or builtin.path_stem(gait.file)
     description = top.string("description", "") or ""
     top.string("profile")
     counter = top.string("counter_example")
@@ -168,7 +176,7 @@ def resolve(
             segments.append(seg)
     final_rate = rate_value or profile.controller.rate
     top.raise_errors()
-    plan = Plan(name, description, tuple(segments), final_rate, blend, env, counter, str(gait.path), gait.digest,
+    plan = Plan(name, description, tuple(segments), final_rate, blend, env, counter, gait.file, gait.digest,
                 is_sequence, notes=tuple(dict.fromkeys(notes)))
     _refuse_oversize(plan, doc, profile, final_rate)
     return plan
@@ -248,6 +256,8 @@ def _segment_profile(r: Reader, profile: Profile, base: Path) -> None:
     value = r.string("profile")
     if value is None or value == profile.name:
         return
+    from pathlib import Path
+
     candidate = base.parent / value
     try:
         path = candidate if candidate.is_file() else builtin.resolve(value, "profiles")
@@ -281,6 +291,8 @@ def _segment_doc(top: Reader, item: object, where: Location, base: Path) -> Mapp
     if not isinstance(ref, str):
         top.error("`use` names a gait (built-in name or file)", where=item.where("use"))
         return None
+    from pathlib import Path
+
     suffix = Path(ref).suffix.lower()
     if suffix in (".json", ".csv"):
         top.error(f"{ref!r} is a compiled sequence; `use` takes a gait (a .yaml file or a built-in name)",
