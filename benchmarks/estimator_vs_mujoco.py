@@ -3,6 +3,7 @@
     python benchmarks/estimator_vs_mujoco.py [--all]
     python benchmarks/estimator_vs_mujoco.py --matrix [--quick] [--half tuning|held-out] [--cache DIR]
                                              [--damping model|servo] [--start own|mujoco]
+                                             [--step-halvings N]
     python benchmarks/estimator_vs_mujoco.py --series "flapping #0"
     python benchmarks/estimator_vs_mujoco.py --variants "flapping #0"
     python benchmarks/estimator_vs_mujoco.py --contacts "serpentine #0" [--start own|mujoco]
@@ -140,6 +141,10 @@ RATED = 0.1  # joints whose MuJoCo peak is under this share of the case's larges
 #: slope, stall torque / max speed (a DC motor's back-EMF damping at the output, the profile's
 #: max speed standing for the no-load speed: an upper bound where the motor is faster)
 DAMPINGS = ("model", "servo")
+#: the matrix's MuJoCo step is ``_timestep``'s rule halved this many times, chosen by the reference's
+#: step convergence alone (docs/dynamics.md; ``benchmarks/reference_step.py``); ``--step-halvings N``
+#: sets it. A nonzero value is part of the cache key, so caches of the unhalved rule stay valid
+STEP_HALVINGS = 0
 
 
 def _settings(profile, damping: str = "model"):
@@ -266,13 +271,14 @@ def matrix_trajectory(case: Case, profile):
 
 def _timestep(profile) -> float:
     """s: MuJoCo's step, short enough for the stiffest local mode (a link turning about its centre
-    between two servos: w = sqrt(2 kp / (I + armature)), w dt <= 0.35); at most 1 ms."""
+    between two servos: w = sqrt(2 kp / (I + armature)), w dt <= 0.35; at most 1 ms), halved
+    ``STEP_HALVINGS`` times."""
     from gaitc.sim.mjcf import SimSettings, joint_gains
 
     kp, _ = joint_gains(profile, SimSettings())
     link = profile.links[len(profile.links) // 2]
     inertia = link.inertia[1] + SimSettings().armature
-    return float(min(0.001, max(2e-5, 0.35 / np.sqrt(2 * kp.max() / inertia))))
+    return float(min(0.001, max(2e-5, 0.35 / np.sqrt(2 * kp.max() / inertia)))) / 2**STEP_HALVINGS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -319,6 +325,8 @@ def _cache_key(case: Case, damping: str = "model") -> str:
     what = (case, STRENGTHS, DURATION, RAMP, RATE, SimSettings(), mujoco.__version__)
     if damping != "model":
         what += (damping,)
+    if STEP_HALVINGS:
+        what += (("step halvings", STEP_HALVINGS),)
     return hashlib.sha256(repr(what).encode()).hexdigest()[:16]
 
 
@@ -789,6 +797,8 @@ def main() -> None:
         print("MuJoCo is not installed (pip install gaitc[sim]): nothing to compare against")
         return
     args = sys.argv[1:]
+    global STEP_HALVINGS
+    STEP_HALVINGS = int(args[args.index("--step-halvings") + 1]) if "--step-halvings" in args else STEP_HALVINGS
     cache = Path(args[args.index("--cache") + 1]) if "--cache" in args else None
     if "--diagnostic" in args:
         diagnostic(cache)
