@@ -150,6 +150,12 @@ class Window:
     share: float
     weight: np.ndarray | None = None
 
+    def __init__(self, start: int, stop: int, share: float, weight: np.ndarray | None = None) -> None:
+        # the fields as the record's own __init__ sets them (no slots or descriptors: into the
+        # instance's __dict__), without its general binding: ~10^4 windows per estimate at 8 links
+        d = self.__dict__
+        d["start"], d["stop"], d["share"], d["weight"] = start, stop, share, weight
+
 
 def impulse(acc: np.ndarray, events: list[tuple[int, int]],
             windows: list[list[Window]] | None) -> np.ndarray:
