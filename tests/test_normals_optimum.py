@@ -17,7 +17,7 @@ from gaitc.check import blocked, resolve_environment
 from gaitc.dynamics import estimator
 from gaitc.dynamics.contact import FLOOR_SINK
 from gaitc.dynamics.kinematics import link_frames
-from gaitc.dynamics.normals import Chain, split_normals, split_planar
+from gaitc.dynamics.normals import Chain, LineChain, split_normals, split_planar
 from gaitc.gait.compiler import compile_gait
 
 # bar-crossing at 40 Hz, the first pass's split: two instants of a fall where the block's inputs
@@ -143,16 +143,23 @@ def _planar_kkt_violation(args, N: np.ndarray, t: int) -> tuple[float, float, fl
 
 
 def test_the_planar_split_is_the_optimum_whatever_it_starts_from(planar_inputs) -> None:
-    """From its own start (every 8th instant first) and from the plain one (the points near the
-    lowest), the same forces: the instants the search leaves to the fallback (three of them from
-    the plain start, where the penalty method stopped on a set 28 N from the optimum) are
-    carried on to the optimum, which meets the KKT conditions of the energy."""
+    """From the loaded sets of every 8th instant (the nearest's) and from the plain start (the
+    points near the lowest), the same forces: the instants the search leaves to the fallback
+    (three of them from the plain start, where the penalty method stopped on a set 28 N from the
+    optimum) are carried on to the optimum, which meets the KKT conditions of the energy."""
     args = planar_inputs
-    Z = args[1]
+    X, Z, owner, stiffness, load, moment, chain, links, reach = args[:9]
+    T = X.shape[1]
+    sub = np.arange(0, T, 8)
+    coarse = split_planar(X[:, sub], Z[:, sub], owner, stiffness, load[sub], moment[sub],
+                          LineChain(chain.X[:, sub], chain.ay, chain.compliance, chain.tau0[:, sub]), links, reach,
+                          fallback=False)
+    near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
     plain = Z.min(axis=0) + 4 * FLOOR_SINK > Z
-    own = split_planar(*args).normal
+    own = split_planar(*args[:9], coarse.active[:, near]).normal
     other = split_planar(*args[:9], plain).normal
     assert np.abs(own - other).max() < 1e-6
+    assert np.abs(split_planar(*args).normal - other).max() < 1e-6
     for t in (261, 262, 263):
         force, stationary, gap = _planar_kkt_violation(args, other[:, t], t)
         assert force <= 1e-9

@@ -1076,12 +1076,21 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     like: an earlier split of the same body and poses (other loads): its geometry is reused.
 
     The loaded sets by a primal active-set method (``_search_sets``), warm-started: from ``active``,
-    else from the split of every 8th instant (``_coarse_start``). Instants still unsettled after
+    else from the split of every 8th instant where that pays (``_coarse_start``), else from the
+    points near the lowest. Instants still unsettled after
     ``iterations`` rounds, and those it would cycle on (a set that cannot hold the moment, the body
     tipping, whose next set is the one before), are finished by ``_primal`` and carried on to the
     optimum (``_planar_primal``; fallback False: leave them as they are -- a warm start needs no
     more). The problem is strictly convex: the answer does not depend on the start.
     """
+    return _split_planar(X, Z, owner, stiffness, load, moment, chain, links, reach, active, iterations, like,
+                         fallback)[0]
+
+
+def _split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
+                  moment: np.ndarray, chain: LineChain | None, links: int, reach: float, active: np.ndarray | None,
+                  iterations: int, like: Split | None, fallback: bool) -> tuple[Split, int]:
+    """``split_planar`` and the rounds its search took."""
     T = X.shape[1]
     if active is None and T >= 64:
         active = _coarse_start(X, Z, owner, stiffness, load, moment, chain, links, reach)
@@ -1092,7 +1101,7 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
     cand = Zp < zmin + max(reach, 4 * FLOOR_SINK)
     if active is None:
         active = Zp < zmin + 4 * FLOOR_SINK
-    N, lam, unb, tau, todo = _search_sets(prob, active & cand, cand, iterations, owner.size == 2 * links)
+    N, lam, unb, tau, todo, rounds = _search_sets(prob, active & cand, cand, iterations, owner.size == 2 * links)
     loaded = prob.load > 0
     unbalanced = np.zeros((T, 3))
     unbalanced[:, 1] = unb
@@ -1104,29 +1113,46 @@ def split_planar(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.
         N[:, todo], floor[todo], unbalanced[todo], torque = _planar_primal(prob, todo, cand)
         if torque is not None:
             tau[:, todo] = torque
-    return Split(N, N > 0, unbalanced, floor, tau if prob.chain is not None else None, prob)
+    return Split(N, N > 0, unbalanced, floor, tau if prob.chain is not None else None, prob), rounds
+
+
+#: rounds of the plain start at the coarsest level up to which it is kept at every level
+#: (``_coarse_start``): a full-size round costs about what the finer levels' start saves there
+QUICK_ROUNDS = 5
 
 
 def _coarse_start(X: np.ndarray, Z: np.ndarray, owner: np.ndarray, stiffness: np.ndarray, load: np.ndarray,
-                  moment: np.ndarray, chain: LineChain | None, links: int, reach: float) -> np.ndarray:
-    """(P, T) a first guess of the loaded sets: the loaded sets change slowly, so those of every
-    8th instant (settled in turn from every 64th, ...: each level starts close to its answer),
-    each instant starting from the nearest."""
+                  moment: np.ndarray, chain: LineChain | None, links: int, reach: float) -> np.ndarray | None:
+    """(P, T) a first guess of the loaded sets, or None: the plain start (the points near the lowest).
+
+    The loaded sets change slowly, so those of every 8th instant (settled in turn from every
+    64th, ...: each level starts close to its answer), each instant starting from the nearest.
+    That pays where the plain start needs many rounds (a long body's troughs take a point a round);
+    the coarsest level, solved from the plain start first, says whether it does: where it took at
+    most ``QUICK_ROUNDS`` rounds, the plain start is kept. (The answer is the same either way.)"""
     T = X.shape[1]
-    sub = np.arange(0, T, 8)
-    ch = None if chain is None else LineChain(chain.X[:, sub], chain.ay, chain.compliance, chain.tau0[:, sub])
-    first = split_planar(X[:, sub], Z[:, sub], owner, stiffness, load[sub], moment[sub], ch, links, reach, None,
-                         fallback=False)
-    near = np.minimum(np.round(np.arange(T) / 8).astype(int), sub.size - 1)
-    return first.active[:, near]
+    strides = [8]
+    while -(-T // strides[-1]) >= 64:
+        strides.append(8 * strides[-1])
+    active = None
+    for stride in reversed(strides):  # the coarsest level first
+        sub = np.arange(0, T, stride)
+        ch = None if chain is None else LineChain(chain.X[:, sub], chain.ay, chain.compliance, chain.tau0[:, sub])
+        level, rounds = _split_planar(X[:, sub], Z[:, sub], owner, stiffness, load[sub], moment[sub], ch, links,
+                                      reach, active, 60, None, False)
+        if active is None and rounds <= QUICK_ROUNDS:
+            return None
+        finer = T if stride == 8 else -(-T // (stride // 8))  # the next level's instants
+        active = level.active[:, np.minimum(np.round(np.arange(finer) / 8).astype(int), sub.size - 1)]
+    return active
 
 
 def _search_sets(prob: _PlanarProblem, A: np.ndarray, cand: np.ndarray, iterations: int,
-                 pairs: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                 pairs: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
     """The loaded sets from ``A`` (P, T) by rounds of ``_step`` at every loaded instant not yet
     settled (all columns at once while every instant is: views, no gathers). Returns the last
     round's forces N (P, T), multipliers lam (2, T), unbalanced moment (T,) and torques (J, T) at
-    each instant, and the instants left unsettled or that the search would cycle on."""
+    each instant, the instants left unsettled or that the search would cycle on, and the rounds taken."""
     Pn, T = A.shape
     N = np.zeros((Pn, T))
     lam = np.zeros((2, T))
@@ -1137,9 +1163,11 @@ def _search_sets(prob: _PlanarProblem, A: np.ndarray, cand: np.ndarray, iteratio
     feasible = np.zeros(T, dtype=bool)  # ``held`` is set
     last = np.zeros((Pn, T), dtype=bool)  # each instant's set the round before
     stuck: list[np.ndarray] = []  # instants the search would cycle on
+    rounds = 0
     for it in range(iterations):
         if todo.size == 0:
             break
+        rounds += 1
         full = todo.size == T
         cols = todo
         at = slice(None) if full else cols  # the columns, as a view when all
@@ -1169,7 +1197,7 @@ def _search_sets(prob: _PlanarProblem, A: np.ndarray, cand: np.ndarray, iteratio
         todo = cols[~done]
         stuck.append(cols[back])
     todo = np.concatenate([todo, *stuck]) if stuck else todo
-    return N, lam, unb, tau, todo
+    return N, lam, unb, tau, todo, rounds
 
 
 def _torques_and_gaps(prob: _PlanarProblem, Nc: np.ndarray, lk: np.ndarray, at: np.ndarray | slice,
