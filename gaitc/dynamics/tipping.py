@@ -768,6 +768,7 @@ class _SpatialWalk:
         self.falling = np.zeros(T, dtype=bool)
         self.falls: list[Fall] = []
         self.pivots: list[tuple[int, int, int]] = []  # (first, landed, pivot) of every fall
+        self.landings: list[tuple[int, np.ndarray]] = []  # (sample, points landed on) a fall goes on from
         if T < 2:
             return
         self.down = -rest.up  # the rest, re-rolled after every landing from where the fall put the body
@@ -779,11 +780,20 @@ class _SpatialWalk:
         self.Wc = self.W - frames.cog[:, None, :]
 
     def rocking(self, sets: list[np.ndarray], which: np.ndarray) -> SpatialRocking:
-        """The result, the supports followed being ``sets[which]`` but the pivot alone while falling."""
+        """The result, the supports followed being ``sets[which]`` but the pivot alone while falling,
+        and at a landing the body falls on from within its sample, the points it landed on: the
+        landing strikes them whatever the rate (at a finer one the body lies on them for a sample or
+        more before the fall on starts)."""
         supports = _support_table(sets, which)
         for first, landed, pivot in self.pivots:
             supports[first:landed] = -1
             supports[first:landed, 0] = pivot
+        width = max([supports.shape[1]] + [land.size for _, land in self.landings])
+        if width > supports.shape[1]:
+            supports = np.pad(supports, ((0, 0), (0, width - supports.shape[1])), constant_values=-1)
+        for j, land in self.landings:
+            supports[j] = -1
+            supports[j, :land.size] = land
         return SpatialRocking(self.up, self.height, self.boundary, self.falling, self.falls, supports)
 
     def fall(self, old: np.ndarray, new: np.ndarray, up0: np.ndarray, up1: np.ndarray, k: int) -> Fall | None:
@@ -821,6 +831,7 @@ class _SpatialWalk:
             again = self.fall(land, S_roll, fall.normal, -d_roll, j)
             if again is None:
                 break
+            self.landings.append((j, land))
             fall = again
             assert fall.normal is not None
             resume = fall.normal
