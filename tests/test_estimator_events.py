@@ -159,10 +159,10 @@ def test_windows_for_all_events_at_once_equal_the_rules_event_by_event(monkeypat
 
     monkeypatch.setattr(est, "_windows", recorded)
     estimate(trajectory(prof, t, angles, s), prof, Environment(0.3, g=9.8))
-    (got, want), = seen
-    assert len(got) == len(want) > 20
+    # (a spatial first pose that can come to rest in more than one lie: one call per lie)
+    assert seen and all(len(got) == len(want) for got, want in seen) and sum(len(got) for got, _ in seen) > 20
     kinds = set()
-    for a, b in zip(got, want, strict=True):
+    for a, b in ((a, b) for got, want in seen for a, b in zip(got, want, strict=True)):
         assert [(w.start, w.stop, w.share) for w in a] == [(w.start, w.stop, w.share) for w in b]
         for wa, wb in zip(a, b, strict=True):
             assert (wa.weight is None and wb.weight is None) or np.array_equal(wa.weight, wb.weight)

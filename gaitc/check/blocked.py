@@ -130,7 +130,7 @@ def blocked_outcome(traj: Trajectory, profile: Profile, env, friction_model: str
     """``estimator.outcome`` of the whole trajectory, computed over overlapping blocks and joined at
     seams where neighbouring blocks agree (module notes). ``block``/``pad``: samples (tests);
     ``stats``: filled with the seams taken and the seams refused."""
-    from gaitc.dynamics.estimator import outcome
+    from gaitc.dynamics.estimator import lying_first, outcome, worse
     from gaitc.dynamics.kinematics import link_frames
 
     T = traj.samples
@@ -141,10 +141,27 @@ def blocked_outcome(traj: Trajectory, profile: Profile, env, friction_model: str
     check = max(2, P // 4)
 
     planar = planar_run(profile, traj)
+    stats = {} if stats is None else stats
+    stats.update(seams=0, refused=0, largest=0)
+    # a first pose that falls may come to rest in more than one lie: each is run through the
+    # blocks, and the worse taken of the joined runs, as the whole run's outcome does
+    lies = [None] if planar is None else lying_first(link_frames(profile, traj.angles[:1], planar))
+    joined = [_blocks(traj, profile, env, friction_model, B, P, check, planar, lie, stats) for lie in lies]
+    return worse(joined, profile, traj.rate)
+
+
+def _blocks(traj: Trajectory, profile: Profile, env, friction_model: str, B: int, P: int, check: int,
+            planar: bool | None, up0: np.ndarray | None, stats: dict):
+    """``blocked_outcome`` from the first lie ``up0`` (None: the rest found from straight above)."""
+    from gaitc.dynamics.estimator import outcome
+    from gaitc.dynamics.kinematics import link_frames
+
+    T = traj.samples
 
     def run(lo: int, hi: int, up: np.ndarray | None):
         piece = part(traj, lo, hi)
-        return lo, outcome(piece, profile, env, friction_model, link_frames(profile, piece.angles, planar), up)
+        return lo, outcome(piece, profile, env, friction_model, link_frames(profile, piece.angles, planar), up,
+                           lies=False)
 
     def lying(block, at: int) -> np.ndarray | None:
         """How a block's body lies at sample ``at`` (where the next block starts from)."""
@@ -152,10 +169,8 @@ def blocked_outcome(traj: Trajectory, profile: Profile, env, friction_model: str
         return None if out.up is None else out.up[at - first]
 
     join = _Joiner(T)
-    stats = {} if stats is None else stats
-    stats.update(seams=0, refused=0, largest=0)
-    start, start_up = 0, None  # the current block's first kept sample, how the body lies at its first
-    current = run(0, min(T, B + P), None)
+    start, start_up = 0, up0  # the current block's first kept sample, how the body lies at its first
+    current = run(0, min(T, B + P), up0)
     end = min(T, B)
     while end < T:
         nxt_up = lying(current, end - P)

@@ -415,7 +415,15 @@ def _roll_to_rest(W: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     support polygon nearest the CoG's foot until a new point touches, until the foot is inside.
     Returns the resting down-direction and the support set (indices into W).
     """
+    d, S, _ = _roll(W, d)
+    return d, S
+
+
+def _roll(W: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """``_roll_to_rest`` and the sense of its last tip: the unit vector the down-direction was
+    turning toward as the body came to rest (None: it was at rest where it was put)."""
     d = d / np.linalg.norm(d)
+    toward = None
     S = np.array([int(np.argmax(W @ d))])
     for _ in range(4 * len(W) + 8):
         e = W @ d
@@ -437,9 +445,52 @@ def _roll_to_rest(W: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]
         if not cand.any():
             break
         phi = np.arctan2(-A[cand], B[cand]).min()
+        d_old = d
         d = math.cos(phi) * d + math.sin(phi) * dirn
         d /= np.linalg.norm(d)
-    return d, S
+        toward = -math.sin(phi) * d_old + math.cos(phi) * dirn  # d's direction of travel at the end
+    return d, S, toward
+
+
+def first_lies(points: Points, cog: np.ndarray, turns: int = 8, steps: int = 1440) -> list[np.ndarray | None]:
+    """The lies a body put down from straight above in its first pose can come to rest in: None
+    for the rest ``rest_spatial`` finds from there, then the floor normals (body frame) of the rests
+    beyond it along the same roll that its fall can reach.
+
+    A first pose that cannot lie as it is put down (an arch on its ends) falls; the rest ends the
+    fall at rest, but the fall has released M g (h0 - h), h0 the CoG's height as put down. Rolling
+    on the same way (the floor normal turning on along the great circle it was turning along), the
+    CoG's height is the body's support function max_i W_i . d; with no loss at the landings the
+    body rolls on over the first hump of it wherever that is below h0, and falls to the next rest.
+    Which of them a real fall ends in is set by its landings' losses, so a safety check takes the
+    worse (``estimator.outcome``). A first pose that lies as put down has one lie. cog: (T, 3);
+    only the first sample is read."""
+    W = np.stack([points.x[0], points.y[0], points.z[0]], axis=-1) - cog[0]
+    d0 = np.array([0.0, 0.0, -1.0])
+    h0 = float((W @ d0).max())
+    d, _, toward = _roll(W, d0)
+    lies: list[np.ndarray | None] = [None]
+    seen = [d]
+    theta = np.linspace(0.0, math.pi, steps + 1)[1:]
+    for _ in range(turns):
+        if toward is None or h0 - float((W @ d).max()) <= _HEIGHT_TOL:
+            break
+        t = toward - (toward @ d) * d
+        t /= max(float(np.linalg.norm(t)), 1e-300)
+        path = np.cos(theta)[:, None] * d + np.sin(theta)[:, None] * t  # rolling on the same way
+        h = (path @ W.T).max(axis=1)
+        falling = np.flatnonzero(np.diff(h) < -_HEIGHT_TOL)
+        if falling.size == 0:
+            break
+        crest = int(falling[0])  # the first hump's top
+        if h[crest] >= h0 - _HEIGHT_TOL:
+            break  # the released energy does not carry the CoG over it
+        d, _, toward = _roll(W, path[crest + 1])
+        if any(float(np.abs(d - q).max()) <= 1e-6 for q in seen):
+            break
+        seen.append(d)
+        lies.append(-d)
+    return lies
 
 
 

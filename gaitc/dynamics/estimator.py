@@ -42,6 +42,7 @@ from gaitc.dynamics.contact import (
     FLOOR_SINK,
     PlanarBody,
     boxed,
+    first_lies,
     rest_frame,
     rest_planar,
     rest_spatial,
@@ -1581,10 +1582,15 @@ Outcome = _Outcome
 
 
 def outcome(traj: Trajectory, profile: Profile, env: Environment, friction_model: str = "stick",
-            frames: Frames | None = None, up: np.ndarray | None = None) -> _Outcome:
+            frames: Frames | None = None, up: np.ndarray | None = None, lies: bool = True) -> _Outcome:
     """The per-sample results of ``estimate`` (torques, supports, the CoG's travel, transients).
     up: (3,) a spatial body's floor normal (body frame) before the first sample, where a part of a
-    longer run starts (that run's ``_Outcome.up`` there): the rest depends on how the body lay."""
+    longer run starts (that run's ``_Outcome.up`` there): the rest depends on how the body lay.
+
+    Put down from straight above (up None), a spatial first pose that cannot lie as it is put down
+    falls, and may come to rest in more than one lie (``contact.first_lies``): the outcome is then
+    the worse of theirs (``worse``), as a safety check must take it. lies=False: the rest found from
+    straight above only (the check's time blocks choose among the lies over the whole run)."""
     if not isinstance(env, Environment):
         raise InputError(f"environment must be an Environment, not {type(env).__name__}")
     if frames is None or frames.samples != traj.samples:
@@ -1593,7 +1599,48 @@ def outcome(traj: Trajectory, profile: Profile, env: Environment, friction_model
     robot = _robot(profile, frames, dt)
     if frames.pitch is not None:
         return _planar(env, friction_model, robot, frames.pitch)
+    if up is None and lies:
+        found = lying_first(frames)
+        if len(found) > 1:
+            return worse([_spatial(env, friction_model, robot, lie) for lie in found], profile, 1.0 / dt)
     return _spatial(env, friction_model, robot, up)
+
+
+def lying_first(frames: Frames) -> list[np.ndarray | None]:
+    """The lies a spatial body's first pose, put down from straight above, can come to rest in
+    (``contact.first_lies``: None for the rest found from there, then floor normals); [None] for a
+    planar body."""
+    if frames.pitch is not None or frames.samples == 0:
+        return [None]
+    return first_lies(spatial_points(frames), frames.cog)
+
+
+#: s, the window over which ``worse`` compares the lies' joint torques (the check's sustained peak)
+LIE_WINDOW = 0.02
+
+
+def worse(outcomes: list[_Outcome], profile: Profile, rate: float) -> _Outcome:
+    """What a safety check must assume of one run (sampled at ``rate`` Hz) from several first lies:
+    every joint's torque from the lie in which that joint is loaded most (its largest torque over
+    ``LIE_WINDOW``, as the check's sustained peak), the friction the
+    supports need at least as much as any lie needs, a transient wherever any lie has one; the rest
+    (supports, travel, the body's lie) from the lie whose largest joint torque over its servo's
+    stall torque is largest."""
+    if len(outcomes) == 1:
+        return outcomes[0]
+    stall = np.array([j.servo.stall_torque for j in profile.joints], dtype=float)
+    scale = np.where(stall > 0, stall, 1.0)
+    w = max(1, round(LIE_WINDOW * rate))
+    peaks = np.stack([np.abs(windowed(o.torque, w)).max(axis=0, initial=0.0) for o in outcomes])  # (lies, J)
+    base = outcomes[int((peaks / scale).max(axis=1).argmax())]
+    pick = peaks.argmax(axis=0)
+    torque, tail = base.torque.copy(), base.torque_tail.copy()
+    for j, k in enumerate(pick):
+        torque[:, j], tail[:, j] = outcomes[k].torque[:, j], outcomes[k].torque_tail[:, j]
+    with np.errstate(invalid="ignore"):
+        required = np.fmax.reduce([o.required for o in outcomes])
+    impact = np.logical_or.reduce([o.impact for o in outcomes])
+    return dataclasses.replace(base, torque=torque, torque_tail=tail, required=required, impact=impact)
 
 
 def figures(traj: Trajectory, env: Environment, model: str, window: float, out: _Outcome) -> TorqueEstimate:
