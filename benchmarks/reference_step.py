@@ -42,6 +42,24 @@ def _run(case: evm.Case, cache: Path | None, halvings: int) -> tuple[float, np.n
     return strength, peaks, seconds
 
 
+def _at_strength(case: evm.Case, halvings: int, strength: float) -> tuple[float, np.ndarray, float]:
+    """MuJoCo's side of ``case`` with its servos at ``strength`` (not the matrix's search for one
+    that does not saturate), at the matrix's step halved ``halvings`` times; not cached."""
+    import time
+
+    from gaitc.sim.run import simulate
+
+    old = evm.STEP_HALVINGS
+    evm.STEP_HALVINGS = halvings
+    try:
+        profile = evm.matrix_profile(case, strength)
+        t0 = time.process_time()
+        sim = simulate(evm.matrix_trajectory(case, profile), profile, evm._settings(profile), estimate=False)
+    finally:
+        evm.STEP_HALVINGS = old
+    return strength, np.array([j.peak_torque for j in sim.joints]), time.process_time() - t0
+
+
 def change(coarse: np.ndarray, fine: np.ndarray) -> tuple[float, int, float]:
     """(worst relative change of a rated joint, that joint (0-based), change of the largest joint)
     from the ``coarse`` step's peaks to the ``fine`` step's; rated on either step."""
@@ -53,6 +71,10 @@ def change(coarse: np.ndarray, fine: np.ndarray) -> tuple[float, int, float]:
 
 def converged(worst: float, largest: float) -> bool:
     return worst < JOINT and largest < LARGEST
+
+
+def _step(halvings: int) -> str:
+    return "h" if halvings == 0 else f"h/{2 ** halvings}"
 
 
 def _cost(case: evm.Case) -> float:
@@ -81,25 +103,32 @@ def main() -> None:
     print("| case | step h ms | largest joint N m at h, h/2, h/4 | worst rated joint's change h->h/2, h/2->h/4 | "
           "largest joint's change | CPU s at h, h/2, h/4 | converged at |")
     print("|---|---|---|---|---|---|---|")
+    from gaitc.sim import run as sim_run
+
+    sim_run.MAX_VALUES *= 4  # a user's memory guard; these runs are known (8 s, <= 31 links, h/4: ~1.2 GB)
     for case in cases:
         runs = [_run(case, cache, 0)]
         moves: list[tuple[float, int, float]] = []
         at = None
+        note = ""
         for k in range(1, most + 1):
             runs.append(_run(case, cache, k))
+            if runs[-1][0] != runs[0][0]:  # the matrix's servo search ended elsewhere: compare the same body
+                note += (f" (at {_step(k)} the matrix's servos x{runs[-1][0]:g}: {runs[-1][1].max():.4g} N m; "
+                         f"compared at x{runs[0][0]:g})")
+                runs[-1] = _at_strength(case, k, runs[0][0])
             moves.append(change(runs[-2][1], runs[-1][1]))
             if converged(moves[-1][0], moves[-1][2]):
                 at = k - 1
                 break
         step = evm._timestep(evm.matrix_profile(case, runs[0][0])) * 1000
-        strengths = {r[0] for r in runs}
         print(f"| {case.family} #{case.number} ({case.links} links, yield {case.deflection:.2f} deg, mu "
               f"{case.friction:.2f}) | {step:.4g} | " + ", ".join(f"{r[1].max():.4g}" for r in runs) + " | "
               + ", ".join(f"{100 * w:.1f} % (joint {j + 1})" for w, j, _ in moves) + " | "
               + ", ".join(f"{100 * g:.1f} %" for _, _, g in moves) + " | "
               + ", ".join(f"{r[2]:.0f}" for r in runs) + " | "
-              + ("not at h/" + str(2 ** (most - 1)) if at is None else ("h" if at == 0 else f"h/{2 ** at}"))
-              + ("" if len(strengths) == 1 else f" (servo strengths differ by step: {sorted(strengths)})")
+              + (f"not at {_step(most - 1)}" if at is None else _step(at))
+              + note
               + " |", flush=True)
 
 
