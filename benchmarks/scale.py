@@ -6,9 +6,9 @@ Figures (each one function returning ``Figure`` rows; a figure that cannot be me
 
     memory   peak RSS of the two long runs, each in a fresh child process (ru_maxrss)
     links    the estimator's CPU per link-step from 8 to 1024 links (benchmarks/links.py)
-    process  whole-process CPU of ``gaitc check sim16-wave`` over that of ``python -c "import numpy"``,
-             in interleaved pairs (their median ratio: it holds while the machine's speed drifts),
-             and the time of ``gaitc --help``
+    process  whole-process CPU of ``gaitc check sim16-wave`` over that of ``python -c "import numpy"``
+             with the same BLAS thread count (the verdict's; the plain one beside it), in interleaved
+             pairs (their median ratio: it holds while the machine's speed drifts), and ``gaitc --help``
     writers  json and csv writers, joint-samples per CPU second (benchmarks/targets.py)
     cluster  a sweep on a Dask LocalCluster against the local-worker sweep: equal rows, and both times
 
@@ -125,22 +125,30 @@ def links_figures(quick: bool = False) -> list[Figure]:
 
 CHECK = ["check", "sim16-wave"]
 NUMPY = [sys.executable, "-c", "import numpy"]
+#: the reference with the BLAS thread count gaitc.cli.main sets (before numpy loads, a user's count
+#: wins): plain ``import numpy`` may spin a second OpenBLAS thread, 94-170 ms on this machine by the
+#: moment, so the goal's verdict compares like with like and the plain reference is printed beside it
+NUMPY_ONE_BLAS = [sys.executable, "-c", "import os\nfor k in ('OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'): "
+                                        "os.environ.setdefault(k, '1')\nimport numpy"]
 
 
 def process_figures(pairs: int = 11) -> list[Figure]:
     """``gaitc check sim16-wave`` whole-process CPU over ``python -c "import numpy"``'s, median of the
     ratios of interleaved pairs (goal <= 1.8x), and the median CPU (and wall) time of ``gaitc --help`` (< 0.3 s)."""
-    for args in (GAITC + CHECK, NUMPY, [*GAITC, "--help"]):
+    for args in (GAITC + CHECK, NUMPY, NUMPY_ONE_BLAS, [*GAITC, "--help"]):
         _run(args)  # warm-up: byte-code written, files in the page cache
-    check, numpy, ratios, helps = [], [], [], []
+    check, numpy, ratios, helps, plain, plain_ratios = [], [], [], [], [], []
     for _ in range(pairs):
         code, a, _, _, said = _run(GAITC + CHECK)
         if code != 0:
             return [Figure("gaitc check sim16-wave", f"exit {code}: {said}", "exit 0", False)]
-        b = _run(NUMPY)[1]
+        b = _run(NUMPY_ONE_BLAS)[1]
+        c = _run(NUMPY)[1]
         check.append(a)
         numpy.append(b)
         ratios.append(a / b)
+        plain.append(c)
+        plain_ratios.append(a / c)
         _, help_cpu, help_wall, _, _ = _run([*GAITC, "--help"])
         helps.append((help_cpu, help_wall))
     ratio = statistics.median(ratios)
@@ -148,8 +156,10 @@ def process_figures(pairs: int = 11) -> list[Figure]:
     help_wall = statistics.median(w for _, w in helps)
     return [
         Figure("gaitc check sim16-wave, whole process vs import numpy (CPU)",
-               f"{ratio:.2f}x ({1e3 * statistics.median(check):.0f} ms vs {1e3 * statistics.median(numpy):.0f} ms, "
-               f"median of {pairs} pairs)", "<= 1.8x", ratio <= 1.8),
+               f"{ratio:.2f}x ({1e3 * statistics.median(check):.0f} ms vs {1e3 * statistics.median(numpy):.0f} ms "
+               f"with gaitc's one BLAS thread, median of {pairs} pairs; vs plain import numpy "
+               f"{statistics.median(plain_ratios):.2f}x, {1e3 * statistics.median(plain):.0f} ms)",
+               "<= 1.8x", ratio <= 1.8),
         Figure("gaitc --help (CPU; wall beside it: it counts the machine's load)",
                f"{1e3 * help_cpu:.0f} ms CPU, {1e3 * help_wall:.0f} ms wall", "< 300 ms", help_cpu < 0.3),
     ]
