@@ -33,6 +33,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from gaitc.cli import BLAS_THREADS  # noqa: E402
+
 MB = 2**20
 
 
@@ -128,8 +130,8 @@ NUMPY = [sys.executable, "-c", "import numpy"]
 #: the reference with the BLAS thread count gaitc.cli.main sets (before numpy loads, a user's count
 #: wins): plain ``import numpy`` may spin a second OpenBLAS thread, 94-170 ms on this machine by the
 #: moment, so the goal's verdict compares like with like and the plain reference is printed beside it
-NUMPY_ONE_BLAS = [sys.executable, "-c", "import os\nfor k in ('OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'): "
-                                        "os.environ.setdefault(k, '1')\nimport numpy"]
+NUMPY_ONE_BLAS = [sys.executable, "-c", f"import os\nfor k in {BLAS_THREADS!r}: os.environ.setdefault(k, '1')\n"
+                                        "import numpy"]
 
 
 def process_figures(pairs: int = 11) -> list[Figure]:
